@@ -1,0 +1,35 @@
+"""The ``shippendulum`` command: ``build`` the FMUs, run the rolling-deck ``demo``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="shippendulum", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    p_build = sub.add_parser("build", help="build the FMUs into a folder (default: build/)")
+    p_build.add_argument("--dest", default="build", help="output folder (default: build)")
+    p_demo = sub.add_parser("demo", help="build ShipPendulum.fmu and run it on a rolling deck")
+    p_demo.add_argument("--out", default="out/demo", help="folder for the CSV and plot")
+    p_demo.add_argument("--stop", type=float, default=20.0, help="simulated time, s")
+    p_demo.add_argument("--fmu-dir", default="build", help="where the FMU is built")
+    args = parser.parse_args(argv)
+
+    if args.command == "build":
+        from .build import build_all
+
+        for path in build_all(args.dest):
+            print(f"wrote {path}")
+        return 0
+    if args.command == "demo":
+        from .demo import run_demo
+
+        run_demo(out=args.out, stop_time=args.stop, fmu_dir=args.fmu_dir)
+        return 0
+    return 2  # pragma: no cover
+
+
+if __name__ == "__main__":
+    sys.exit(main())

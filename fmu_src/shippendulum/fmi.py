@@ -1,0 +1,155 @@
+"""Shared FMI 2.0 co-simulation framework over pythonfmu (every FMU of the project uses it).
+
+pythonfmu 0.7 writes neither units nor ``InitialUnknowns``, and its FMU
+state covers only registered variables.  :class:`ContractSlave` closes those
+gaps in one place:
+
+* :meth:`ContractSlave.to_xml` extends pythonfmu's model description with
+  ``UnitDefinitions``, a ``unit`` on every Real, output dependencies
+  (direct feedthrough declared where it exists) and ``InitialUnknowns``;
+* :meth:`ContractSlave.internal_state` / :meth:`ContractSlave.restore_internal_state`
+  carry the non-variable state through get/set/serialize FMU state;
+* variables are registered from a table of
+  :class:`~shippendulum.variables.Variable` with values kept in numpy arrays.
+
+Error policy: pythonfmu returns ``fmi2Discard`` when ``do_step`` returns
+False and ``fmi2Fatal`` on an exception, with no way to return ``fmi2Error``.
+An exception during initialization (or in a setter) makes libcosim abort its
+whole host process.  Slaves therefore never raise: they log a message with
+status error and return False from ``do_step`` (fmi2Discard); an instance
+whose parameters were refused at initialization refuses every step, repeating
+the reason.
+"""
+
+from __future__ import annotations
+
+from xml.etree.ElementTree import Element, SubElement
+
+import numpy as np
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
+from pythonfmu.enums import Fmi2Initial, Fmi2Status
+
+from .variables import UNITS, Variable
+
+
+class ContractSlave(Fmi2Slave):
+    """A pythonfmu slave whose interface is a table of :class:`Variable`.
+
+    Subclasses set :attr:`variable_table`, fill ``self.values`` (group name ->
+    numpy array) in ``__init__`` before calling :meth:`register_table`, and
+    implement :meth:`output_value` for outputs.
+    """
+
+    variable_table: tuple[Variable, ...] = ()
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.values: dict[str, np.ndarray] = {}
+
+    # --- registration -----------------------------------------------------------------
+    def register_table(self) -> None:
+        """Register every variable of :attr:`variable_table` with getters and setters."""
+        for var in self.variable_table:
+            kw = dict(description=var.description, getter=self._getter(var))
+            if var.kind == "parameter":
+                kw.update(causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
+                          initial=Fmi2Initial.exact, setter=self._setter(var))
+            elif var.kind == "input":
+                variability = (Fmi2Variability.continuous if var.type == "Real"
+                               else Fmi2Variability.discrete)
+                kw.update(causality=Fmi2Causality.input, variability=variability,
+                          setter=self._setter(var))
+            else:
+                kw.update(causality=Fmi2Causality.output, variability=Fmi2Variability.continuous)
+            cls = Real if var.type == "Real" else Boolean
+            self.register_variable(cls(var.name, **kw), nested=False)
+
+    def _getter(self, var: Variable):
+        if var.kind == "output":
+            return lambda: self.output_value(var)
+        arr, idx = self.values[var.group], var.index
+        if var.type == "Boolean":
+            return lambda: bool(arr[idx])
+        return lambda: float(arr[idx])
+
+    def _setter(self, var: Variable):
+        arr, idx = self.values[var.group], var.index
+
+        def set_value(value):
+            arr[idx] = value
+            if len(idx) == 3 and idx[1] != idx[2]:  # symmetric tensor element
+                arr[idx[0], idx[2], idx[1]] = value
+            self.on_set(var)
+
+        return set_value
+
+    def on_set(self, var: Variable) -> None:
+        """Hook called after a variable is set (e.g. to invalidate cached outputs)."""
+
+    def output_value(self, var: Variable) -> float:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    # --- logging ----------------------------------------------------------------------
+    def log_error(self, message: str) -> None:
+        """Log ``message`` with status error (shown by the host's logger)."""
+        self.log(f"{self.instance_name}: {message}", Fmi2Status.error)
+
+    def log_info(self, message: str) -> None:
+        """Log ``message`` with status ok (category logAll)."""
+        self.log(f"{self.instance_name}: {message}", Fmi2Status.ok)
+
+    # --- FMU state ----------------------------------------------------------------------
+    def internal_state(self) -> dict:
+        """Non-variable state as JSON-compatible values; subclasses extend."""
+        return {}
+
+    def restore_internal_state(self, state: dict) -> None:
+        """Inverse of :meth:`internal_state`."""
+
+    def _get_fmu_state(self) -> dict:
+        state = {
+            var.name: self.vars[i].getter()
+            for i, var in enumerate(self.variable_table)
+            if var.kind != "output"
+        }
+        state["__internal__"] = self.internal_state()
+        return state
+
+    def _set_fmu_state(self, state: dict) -> None:
+        for i, var in enumerate(self.variable_table):
+            if var.kind != "output" and var.name in state:
+                self.vars[i].setter(state[var.name])
+        self.restore_internal_state(state.get("__internal__", {}))
+
+    # --- model description ---------------------------------------------------------------
+    def to_xml(self, model_options: dict | None = None) -> Element:
+        """pythonfmu's model description plus units, dependencies and InitialUnknowns."""
+        root = super().to_xml(model_options or {})
+        used = sorted({v.unit for v in self.variable_table if v.unit})
+        units = Element("UnitDefinitions")
+        for name in used:
+            unit = SubElement(units, "Unit", name=name)
+            SubElement(unit, "BaseUnit", {k: str(e) for k, e in UNITS[name].items()})
+        # the schema wants UnitDefinitions right after the CoSimulation element
+        root.insert(list(root).index(root.find("CoSimulation")) + 1, units)
+
+        nodes = root.find("ModelVariables").findall("ScalarVariable")
+        for var, node in zip(self.variable_table, nodes):
+            assert node.get("name") == var.name
+            if var.unit:
+                node.find("Real").set("unit", var.unit)
+
+        index = {v.name: i + 1 for i, v in enumerate(self.variable_table)}
+        inputs = " ".join(str(index[v.name]) for v in self.variable_table if v.kind == "input")
+        structure = root.find("ModelStructure")
+        for child in list(structure):
+            structure.remove(child)
+        outputs = SubElement(structure, "Outputs")
+        initial = SubElement(structure, "InitialUnknowns")
+        for v in self.variable_table:
+            if v.kind != "output":
+                continue
+            deps = inputs if v.feedthrough else ""
+            SubElement(outputs, "Unknown", index=str(index[v.name]), dependencies=deps)
+            SubElement(initial, "Unknown", index=str(index[v.name]))
+        return root

@@ -1,0 +1,146 @@
+"""ShipPendulum FMU (FMI 2.0 co-simulation): the 18-DOF ship–pendulum of the paper.
+
+A thin wrapper: the interface is :data:`shippendulum.variables.VARIABLES`,
+the dynamics :class:`shippendulum.model.ShipPendulum`, the FMI plumbing
+:class:`shippendulum.fmi.ContractSlave`.  Built by ``shippendulum build``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pythonfmu.default_experiment import DefaultExperiment
+
+from shippendulum.body import BodyParameters, ParameterError
+from shippendulum.fmi import ContractSlave
+from shippendulum.integrate import DEFAULT_RTOL, IntegrationError
+from shippendulum.model import InputError, SingularityError
+from shippendulum.model import ShipPendulum as Model
+from shippendulum.variables import JOINTS, SHIP_SIGNALS, VARIABLES
+
+
+class ShipPendulum(ContractSlave):
+    """The ship–inverted-pendulum: ship motion and joint moments in, angles and loads out."""
+
+    author = "shippendulum developers"
+    description = (
+        "Spatial 18-DOF ship-inverted-pendulum (Bourgeois & Langlois): six prescribed ship DOF "
+        "carrying shank, thigh, trunk and head on 3-DOF ankle, knee, waist and neck joints. "
+        "Kane's method in matrix form; integration by adaptive Dormand-Prince 5(4) to the "
+        "master's relative tolerance (default 1e-6)."
+    )
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=0.01,
+                                           tolerance=DEFAULT_RTOL)
+    variable_table = VARIABLES
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__(**kwargs)
+        body = BodyParameters.default()
+        self.values = {
+            "mass": body.mass, "com": body.com, "distal": body.distal,
+            "inertia": body.inertia, "g": np.array(body.g),
+            "accel_includes_gravity": np.zeros((), dtype=bool),
+            "locked": np.zeros(4, dtype=bool),
+            "theta0": np.zeros((4, 3)), "omega0": np.zeros((4, 3)),
+            "ship": np.zeros(12), "tau": np.zeros((4, 3)),
+        }
+        self.register_table()
+        self.rtol = DEFAULT_RTOL
+        self.model: Model | None = None
+        self.theta = np.zeros((4, 3))
+        self.omega = np.zeros((4, 3))
+        self.h = 0.0  # integrator's suggested next step (s), 0: none yet
+        self.refused: str | None = None  # why initialization refused the parameters
+        self._outputs = None
+
+    # --- lifecycle ---------------------------------------------------------------------
+    def setup_experiment(self, start_time, stop_time, tolerance):
+        if tolerance is not None and tolerance > 0:
+            self.rtol = float(tolerance)
+
+    def _build_model(self) -> Model:
+        """A model of the current parameter values (raises ParameterError)."""
+        v = self.values
+        body = BodyParameters(v["mass"].copy(), v["com"].copy(), v["distal"].copy(),
+                              v["inertia"].copy(), float(v["g"]))
+        body.validate()
+        for name in ("theta0", "omega0"):
+            bad = np.argwhere(~np.isfinite(v[name]))
+            if bad.size:
+                j, a = bad[0]
+                raise ParameterError(f"parameter '{JOINTS[j]}.{name[:-1]}_{'xyz'[a]}0' "
+                                     f"is not finite ({v[name][j, a]})")
+        locked = [j for j, lk in zip(JOINTS, v["locked"]) if lk]
+        return Model(body, locked=locked, accel_includes_gravity=bool(v["accel_includes_gravity"]))
+
+    def exit_initialization_mode(self):
+        try:
+            self.model = self._build_model()
+        except ParameterError as exc:
+            # never raise here: libcosim aborts its host on an exception in initialization
+            self.refused = f"invalid parameter: {exc}"
+            self.log_error(self.refused)
+            return
+        self.theta = self.values["theta0"].copy()
+        self.omega = np.where(self.model.free[:, None], self.values["omega0"], 0.0)
+        self.log_info(f"initialized: locked joints {list(self.model.locked) or 'none'}, "
+                      f"relative tolerance {self.rtol:g}")
+        self._outputs = None
+
+    def on_set(self, var):
+        self._outputs = None
+
+    def do_step(self, current_time, step_size):
+        if self.model is None:
+            self.log_error(self.refused or "do_step called before initialization")
+            return False
+        try:
+            theta, omega, h = self.model.advance(
+                self.theta, self.omega, self.values["ship"], self.values["tau"], step_size,
+                rtol=self.rtol, h0=self.h or None,
+            )
+        except (InputError, SingularityError, IntegrationError) as exc:
+            self.log_error(f"step at t = {current_time:.6g} s refused: {exc}")
+            return False
+        except Exception as exc:  # never let the host crash
+            self.log_error(f"step at t = {current_time:.6g} s failed: {type(exc).__name__}: {exc}")
+            return False
+        self.theta, self.omega, self.h = theta, omega, h
+        self._outputs = None
+        return True
+
+    # --- outputs -----------------------------------------------------------------------
+    def output_value(self, var):
+        if self.model is None:  # before initialization: start values
+            free = ~self.values["locked"]
+            theta, omega = self.values["theta0"], self.values["omega0"] * free[:, None]
+        else:
+            theta, omega = self.theta, self.omega
+        if var.group == "theta":
+            return float(theta[var.index])
+        if var.group == "omega":
+            return float(omega[var.index])
+        if self._outputs is None:
+            try:
+                model = self.model or self._build_model()
+                self._outputs = model.evaluate(theta, omega, self.values["ship"],
+                                               self.values["tau"])
+            except Exception as exc:  # an undefined output is NaN, never a crash
+                self.log_error(f"{var.name} undefined: {exc}")
+                return float("nan")
+        return float(getattr(self._outputs, var.group)[var.index])
+
+    # --- FMU state ---------------------------------------------------------------------
+    def internal_state(self):
+        return {"theta": self.theta.tolist(), "omega": self.omega.tolist(), "h": self.h,
+                "rtol": self.rtol, "initialized": self.model is not None}
+
+    def restore_internal_state(self, state):
+        if not state:
+            return
+        self.theta = np.array(state["theta"])
+        self.omega = np.array(state["omega"])
+        self.h, self.rtol = state["h"], state["rtol"]
+        self._outputs = None
+
+
+__all__ = ["ShipPendulum", "SHIP_SIGNALS"]

@@ -1,0 +1,119 @@
+"""Bryant (XYZ body-fixed) rotations and the angle-rate transformation.
+
+This is the one module that knows the project's rotation convention
+(``../shared/model-contract.md``, section *Frames and angles*):
+
+* a child frame's orientation relative to its parent is a set of Bryant
+  angles ``(x, y, z)``, an XYZ body-fixed sequence;
+* ``R = Rx(x) @ Ry(y) @ Rz(z)`` maps child components to parent components,
+  ``v_parent = R @ v_child`` (column vectors).
+
+The paper writes the same matrix for row vectors (its Eq. 14,
+``r_G^T = r_L^T R^{k0}``), so the paper's ``R^{k0}`` is the transpose of the
+column-vector matrix used throughout this package.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: |cos y| below which the Bryant angle rates are considered singular
+#: (|y| within about 0.057 deg of 90 deg).  At that point the body segment is
+#: horizontal relative to its parent: the person has fallen.
+SINGULARITY_COS = 1.0e-3
+
+
+def skew(v: np.ndarray) -> np.ndarray:
+    """Skew-symmetric cross-product matrix ``[v]x`` with ``[v]x @ u = v x u``."""
+    x, y, z = v
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+def bryant_matrix(angles: np.ndarray) -> np.ndarray:
+    """Rotation matrix of Bryant angles, ``R = Rx(x) Ry(y) Rz(z)`` (paper Eq. 14).
+
+    Parameters
+    ----------
+    angles : (3,) array, rad
+        Bryant angles ``(x, y, z)`` of the child frame relative to its parent.
+
+    Returns
+    -------
+    (3, 3) array
+        ``R`` with ``v_parent = R @ v_child`` (the transpose of the paper's
+        row-vector ``R^{k0}``).
+    """
+    cx, cy, cz = np.cos(angles)
+    sx, sy, sz = np.sin(angles)
+    return np.array(
+        [
+            [cy * cz, -cy * sz, sy],
+            [sx * sy * cz + cx * sz, -sx * sy * sz + cx * cz, -sx * cy],
+            [-cx * sy * cz + sx * sz, cx * sy * sz + sx * cz, cx * cy],
+        ]
+    )
+
+
+def bryant_rate_matrix(angles: np.ndarray) -> np.ndarray:
+    """Matrix ``T`` with ``d(angles)/dt = T @ omega`` (paper Eq. 28).
+
+    ``omega`` is the angular velocity of the child relative to its parent in
+    child components (rad/s).  ``T`` is singular at ``y = +-90 deg``; callers
+    check :func:`near_singularity` first.
+
+    Parameters
+    ----------
+    angles : (3,) array, rad
+        Bryant angles ``(x, y, z)``.
+
+    Returns
+    -------
+    (3, 3) array
+    """
+    _, y, z = angles
+    cy, sy = np.cos(y), np.sin(y)
+    cz, sz = np.cos(z), np.sin(z)
+    return np.array(
+        [
+            [cz / cy, -sz / cy, 0.0],
+            [sz, cz, 0.0],
+            [-sy * cz / cy, sy * sz / cy, 1.0],
+        ]
+    )
+
+
+def near_singularity(angles: np.ndarray) -> bool:
+    """True when ``|cos y| < SINGULARITY_COS``: Bryant rates are undefined there."""
+    return abs(np.cos(angles[1])) < SINGULARITY_COS
+
+
+def angular_velocity_from_rates(
+    angles: np.ndarray, rates: np.ndarray, accels: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Child-frame angular velocity and acceleration from Bryant angle histories.
+
+    The inverse of :func:`bryant_rate_matrix`: ``omega = E(angles) @ rates``
+    with ``E = [[cy cz, sz, 0], [-cy sz, cz, 0], [sy, 0, 1]]``, and its time
+    derivative ``omegadot = E @ accels + dE/dt @ rates``.
+
+    Parameters
+    ----------
+    angles : (3,) rad; rates : (3,) rad/s; accels : (3,) rad/s^2 (default zero)
+
+    Returns
+    -------
+    omega : (3,) rad/s, omegadot : (3,) rad/s^2, both in child components.
+    """
+    _, y, z = angles
+    _, yd, zd = rates
+    cy, sy, cz, sz = np.cos(y), np.sin(y), np.cos(z), np.sin(z)
+    E = np.array([[cy * cz, sz, 0.0], [-cy * sz, cz, 0.0], [sy, 0.0, 1.0]])
+    Ed = np.array(
+        [
+            [-sy * yd * cz - cy * sz * zd, cz * zd, 0.0],
+            [sy * yd * sz - cy * cz * zd, -sz * zd, 0.0],
+            [cy * yd, 0.0, 0.0],
+        ]
+    )
+    accels = np.zeros(3) if accels is None else np.asarray(accels, dtype=float)
+    return E @ rates, E @ accels + Ed @ rates

@@ -1,0 +1,173 @@
+"""The one place that knows the model's variable names (``model-contract.md``).
+
+Everything that names an FMU variable — the FMU wrapper, the Python face's
+ship mapping, the README's interface table, error messages — takes the
+name from here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+LINKS = ("shank", "thigh", "trunk", "head")
+JOINTS = ("ankle", "knee", "waist", "neck")
+AXES = ("x", "y", "z")
+INERTIA_ELEMENTS = ("Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz")
+#: index pairs of the inertia tensor elements above
+INERTIA_INDEX = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+
+#: the twelve ship inputs without their ``ship.`` prefix, in contract order
+SHIP_SIGNALS = ("phi", "theta", "psi", "p", "q", "r", "pdot", "qdot", "rdot", "ax", "ay", "az")
+_SHIP_DOC = {
+    "phi": ("rad", "Ship roll: Bryant x angle of S relative to N"),
+    "theta": ("rad", "Ship pitch: Bryant y angle of S relative to N"),
+    "psi": ("rad", "Ship yaw: Bryant z angle of S relative to N"),
+    "p": ("rad/s", "Ship angular velocity about X_S, S components"),
+    "q": ("rad/s", "Ship angular velocity about Y_S, S components"),
+    "r": ("rad/s", "Ship angular velocity about Z_S, S components"),
+    "pdot": ("rad/s2", "Ship angular acceleration about X_S, S components"),
+    "qdot": ("rad/s2", "Ship angular acceleration about Y_S, S components"),
+    "rdot": ("rad/s2", "Ship angular acceleration about Z_S, S components"),
+    "ax": ("m/s2", "Inertial acceleration of the ankle point along X_S (bow), gravity excluded"),
+    "ay": ("m/s2", "Inertial acceleration of the ankle point along Y_S (port), gravity excluded"),
+    "az": ("m/s2", "Inertial acceleration of the ankle point along Z_S (up), gravity excluded"),
+}
+
+#: unit definitions used in the model description: name -> SI base exponents
+UNITS = {
+    "rad": {"rad": 1},
+    "rad/s": {"rad": 1, "s": -1},
+    "rad/s2": {"rad": 1, "s": -2},
+    "m": {"m": 1},
+    "m/s2": {"m": 1, "s": -2},
+    "kg": {"kg": 1},
+    "kg.m2": {"kg": 1, "m": 2},
+    "N": {"kg": 1, "m": 1, "s": -2},
+    "N.m": {"kg": 1, "m": 2, "s": -2},
+}
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One FMU variable of the contract.
+
+    ``kind`` is ``"input"``, ``"output"`` or ``"parameter"``; ``type`` is
+    ``"Real"`` or ``"Boolean"``; ``group`` and ``index`` say where the value
+    lives in the model (e.g. group ``"tau"``, index ``(joint, axis)``).
+    """
+
+    name: str
+    kind: str
+    type: str
+    unit: str | None
+    description: str
+    group: str
+    index: tuple
+    start: float | bool | None = None
+    feedthrough: bool = False
+
+
+def _vars() -> list[Variable]:
+    v: list[Variable] = []
+    # --- parameters: body ---
+    for k, link in enumerate(LINKS):
+        v.append(Variable(f"{link}.mass", "parameter", "Real", "kg", f"Mass of the {link} link",
+                          "mass", (k,)))
+        for a, ax in enumerate(AXES):
+            v.append(Variable(f"{link}.com_{ax}", "parameter", "Real", "m",
+                              f"Centre of mass of the {link}, {ax} in the {link} frame "
+                              "(from its proximal joint)", "com", (k, a)))
+        for a, ax in enumerate(AXES):
+            v.append(Variable(f"{link}.distal_{ax}", "parameter", "Real", "m",
+                              f"Distal joint (or top) of the {link}, {ax} in the {link} frame",
+                              "distal", (k, a)))
+        for e, (i, j) in zip(INERTIA_ELEMENTS, INERTIA_INDEX):
+            v.append(Variable(f"{link}.{e}", "parameter", "Real", "kg.m2",
+                              f"Inertia tensor element {e} of the {link} about its centre of "
+                              "mass, link frame (off-diagonal: -integral of products dm)",
+                              "inertia", (k, i, j)))
+    v.append(Variable("g", "parameter", "Real", "m/s2",
+                      "Gravitational acceleration, along -Z of the inertial frame", "g", ()))
+    v.append(Variable("ship.accel_includes_gravity", "parameter", "Boolean", None,
+                      "If true, ship.ax|ay|az are an accelerometer's specific force "
+                      "(acceleration minus gravity: +g on Z at rest)", "accel_includes_gravity",
+                      (), False))
+    for j, joint in enumerate(JOINTS):
+        v.append(Variable(f"{joint}.locked", "parameter", "Boolean", None,
+                          f"Lock the {joint}: it holds its start angles, its load is solved for",
+                          "locked", (j,), False))
+        for a, ax in enumerate(AXES):
+            v.append(Variable(f"{joint}.theta_{ax}0", "parameter", "Real", "rad",
+                              f"Start Bryant {ax} angle of the {joint}", "theta0", (j, a), 0.0))
+        for a, ax in enumerate(AXES):
+            v.append(Variable(f"{joint}.omega_{ax}0", "parameter", "Real", "rad/s",
+                              f"Start relative angular velocity of the {joint}, {ax}, child "
+                              "components (ignored if locked)", "omega0", (j, a), 0.0))
+    # --- inputs ---
+    for s, name in enumerate(SHIP_SIGNALS):
+        unit, doc = _SHIP_DOC[name]
+        v.append(Variable(f"ship.{name}", "input", "Real", unit, doc, "ship", (s,), 0.0))
+    for j, joint in enumerate(JOINTS):
+        for a, ax in enumerate(AXES):
+            v.append(Variable(f"{joint}.tau_{ax}", "input", "Real", "N.m",
+                              f"Control moment of the parent on the child at the {joint}, "
+                              f"{ax}, child components", "tau", (j, a), 0.0))
+    # --- outputs ---
+    for j, joint in enumerate(JOINTS):
+        for a, ax in enumerate(AXES):
+            v.append(Variable(f"{joint}.theta_{ax}", "output", "Real", "rad",
+                              f"Bryant {ax} angle of the {joint} (child relative to parent)",
+                              "theta", (j, a)))
+        for a, ax in enumerate(AXES):
+            v.append(Variable(f"{joint}.omega_{ax}", "output", "Real", "rad/s",
+                              f"Relative angular velocity at the {joint}, {ax}, child components",
+                              "omega", (j, a)))
+        for a, ax in enumerate(AXES):
+            v.append(Variable(f"{joint}.omegadot_{ax}", "output", "Real", "rad/s2",
+                              f"Time derivative of {joint}.omega_{ax}", "omegadot", (j, a),
+                              feedthrough=True))
+        for a, ax in enumerate(AXES):
+            v.append(Variable(f"{joint}.F_{ax}", "output", "Real", "N",
+                              f"Force of the parent on the child at the {joint}, {ax}, child "
+                              "components", "joint_F", (j, a), feedthrough=True))
+        for a, ax in enumerate(AXES):
+            v.append(Variable(f"{joint}.M_{ax}", "output", "Real", "N.m",
+                              f"Moment of the parent on the child about the {joint} point, {ax}, "
+                              "child components (control plus constraint)", "joint_M", (j, a),
+                              feedthrough=True))
+    for a, ax in enumerate(AXES):
+        v.append(Variable(f"deck.F_{ax}", "output", "Real", "N",
+                          f"Force of the deck on the shank at the ankle, {ax}, S components",
+                          "deck_F", (a,), feedthrough=True))
+    for a, ax in enumerate(AXES):
+        v.append(Variable(f"deck.M_{ax}", "output", "Real", "N.m",
+                          f"Moment of the deck on the shank about the ankle point, {ax}, "
+                          "S components (control plus constraint)", "deck_M", (a,),
+                          feedthrough=True))
+    for a, ax in enumerate(AXES):
+        v.append(Variable(f"body.com_{ax}", "output", "Real", "m",
+                          f"Centre of mass of the four links from the ankle, {ax}, S components",
+                          "com", (a,)))
+    return v
+
+
+#: every variable of the ShipPendulum FMU, in value-reference order
+VARIABLES: tuple[Variable, ...] = tuple(_vars())
+BY_NAME = {var.name: var for var in VARIABLES}
+
+
+def parameter_name(group: str, index: tuple) -> str:
+    """FMU name of the parameter stored at ``group[index]`` (for error messages)."""
+    for var in VARIABLES:
+        if var.kind == "parameter" and var.group == group and var.index == tuple(index):
+            return var.name
+    raise KeyError((group, index))
+
+
+def interface_table() -> str:
+    """The FMU interface as a Markdown table (written into the README)."""
+    rows = ["| name | causality | type | unit | description |", "|---|---|---|---|---|"]
+    for var in VARIABLES:
+        rows.append(f"| `{var.name}` | {var.kind} | {var.type} | {var.unit or ''} | "
+                    f"{var.description} |")
+    return "\n".join(rows)
