@@ -60,7 +60,7 @@ def run_demo(out: str | Path = "out/demo", stop_time: float = 20.0, step: float 
     slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier="ShipPendulum",
                       instanceName="demo")
     slave.instantiate()
-    slave.setupExperiment(startTime=0.0, tolerance=1e-6)
+    slave.setupExperiment(startTime=0.0)  # default tolerance
     slave.enterInitializationMode()
     slave.setBoolean([vr[f"{j}.locked"] for j in ("knee", "waist", "neck")], [True] * 3)
     slave.exitInitializationMode()

@@ -27,7 +27,7 @@ _B4 = np.array([5179 / 57600, 0.0, 7571 / 16695, 393 / 640, -92097 / 339200, 187
 _E = _B - _B4
 
 #: default relative tolerance when the master gives none
-DEFAULT_RTOL = 1e-6
+DEFAULT_RTOL = 1e-7
 #: absolute tolerance as a fraction of the relative tolerance (rad, rad/s)
 ATOL_FACTOR = 1e-2
 

@@ -26,7 +26,7 @@ class ShipPendulum(ContractSlave):
         "Spatial 18-DOF ship-inverted-pendulum (Bourgeois & Langlois): six prescribed ship DOF "
         "carrying shank, thigh, trunk and head on 3-DOF ankle, knee, waist and neck joints. "
         "Kane's method in matrix form; integration by adaptive Dormand-Prince 5(4) to the "
-        "master's relative tolerance (default 1e-6)."
+        f"master's relative tolerance (default {DEFAULT_RTOL:g})."
     )
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=0.01,
                                            tolerance=DEFAULT_RTOL)

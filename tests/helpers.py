@@ -1,0 +1,121 @@
+"""Random bodies, states and ship motions for the tests (fixed seeds by the caller)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from shippendulum import BodyParameters
+from shippendulum.variables import JOINTS, SHIP_SIGNALS
+
+
+def random_body(rng: np.random.Generator) -> BodyParameters:
+    """A body near the default one, with full (rotated) inertia tensors and lateral offsets."""
+    base = BodyParameters.default()
+    inertia = []
+    for k in range(4):
+        Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        principal = np.linalg.eigvalsh(base.inertia[k]) * rng.uniform(0.7, 1.3, 3)
+        principal[2] = min(principal[2], 0.95 * (principal[0] + principal[1]))
+        inertia.append(Q @ np.diag(principal) @ Q.T)
+    return BodyParameters.from_arrays(
+        base.mass * rng.uniform(0.7, 1.3, 4),
+        base.com + rng.normal(0.0, 0.02, (4, 3)),
+        base.distal + rng.normal(0.0, 0.02, (4, 3)),
+        np.array(inertia),
+    )
+
+
+def random_ship(rng: np.random.Generator) -> dict[str, float]:
+    """Ship motion of sea-going size: angles ~0.2 rad, rates ~0.3, accelerations ~0.5 and 2."""
+    values = np.concatenate(
+        [rng.normal(0, 0.2, 3), rng.normal(0, 0.3, 3), rng.normal(0, 0.5, 3), rng.normal(0, 2, 3)]
+    )
+    return dict(zip(SHIP_SIGNALS, values))
+
+
+def random_case(rng: np.random.Generator):
+    """(locked, theta, omega, ship, tau) with a random lock set."""
+    locked = tuple(j for j in JOINTS if rng.random() < 0.4)
+    theta = rng.normal(0, 0.4, (4, 3))
+    omega = rng.normal(0, 1.0, (4, 3))
+    tau = rng.normal(0, 20.0, (4, 3))
+    return locked, theta, omega, random_ship(rng), tau
+
+
+def still_ship() -> dict[str, float]:
+    """A ship at rest on a flat sea."""
+    return dict.fromkeys(SHIP_SIGNALS, 0.0)
+
+
+def relative_error(a: np.ndarray, b: np.ndarray) -> float:
+    """max |a - b| / max |b| (b the reference)."""
+    return float(np.max(np.abs(np.asarray(a) - b)) / max(np.max(np.abs(b)), 1e-300))
+
+
+class FmuSession:
+    """A ShipPendulum FMU instance driven through fmpy's FMU2Slave, capturing its log.
+
+    ``messages`` collects ``(status, text)`` of every log message.  Keeps
+    the callbacks alive as long as the instance.
+    """
+
+    def __init__(self, fmu, instance_name: str = "test", tolerance: float | None = None,
+                 parameters: dict | None = None):
+        from fmpy import extract, read_model_description
+        from fmpy.fmi2 import (
+            FMU2Slave,
+            calloc,
+            fmi2CallbackAllocateMemoryTYPE,
+            fmi2CallbackFreeMemoryTYPE,
+            fmi2CallbackFunctions,
+            fmi2CallbackLoggerTYPE,
+            free,
+        )
+
+        self.md = read_model_description(fmu)
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.types = {v.name: v.type for v in self.md.modelVariables}
+        self.messages: list[tuple[int, str]] = []
+
+        def logger(env, inst, status, category, message):
+            self.messages.append((status, message.decode() if message else ""))
+
+        self._cb = fmi2CallbackFunctions()
+        self._cb.logger = fmi2CallbackLoggerTYPE(logger)
+        self._cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=extract(fmu),
+                               modelIdentifier=self.md.coSimulation.modelIdentifier,
+                               instanceName=instance_name)
+        self.slave.instantiate(loggingOn=True, callbacks=self._cb)
+        self.slave.setupExperiment(tolerance=tolerance, startTime=0.0)
+        self.slave.enterInitializationMode()
+        for name, value in (parameters or {}).items():
+            self.set(name, value)
+        self.slave.exitInitializationMode()
+        self.time = 0.0
+
+    def set(self, name: str, value) -> None:
+        if self.types[name] == "Boolean":
+            self.slave.setBoolean([self.vr[name]], [bool(value)])
+        else:
+            self.slave.setReal([self.vr[name]], [float(value)])
+
+    def get(self, names):
+        return np.array(self.slave.getReal([self.vr[n] for n in names]))
+
+    def step(self, dt: float) -> None:
+        self.slave.doStep(currentCommunicationPoint=self.time, communicationStepSize=dt)
+        self.time += dt
+
+    def close(self) -> None:
+        self.slave.terminate()
+        self.slave.freeInstance()
+
+    def log_text(self) -> str:
+        return "\n".join(text for _, text in self.messages)
+
+
+def joint_names(quantity: str) -> list[str]:
+    """FMU names ``<joint>.<quantity>_x|y|z`` in (joint, axis) order."""
+    return [f"{j}.{quantity}_{a}" for j in JOINTS for a in "xyz"]
