@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
+
 import numpy as np
 
 from shippendulum import BodyParameters
@@ -119,3 +123,40 @@ class FmuSession:
 def joint_names(quantity: str) -> list[str]:
     """FMU names ``<joint>.<quantity>_x|y|z`` in (joint, axis) order."""
     return [f"{j}.{quantity}_{a}" for j in JOINTS for a in "xyz"]
+
+
+LIBCOSIM_SCRIPT = r"""
+import json, sys
+import numpy as np
+from libcosimpy.CosimExecution import CosimExecution
+from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+from libcosimpy.CosimObserver import CosimObserver
+from libcosimpy.CosimSlave import CosimLocalSlave
+
+log_output_level(CosimLogLevel.FATAL)
+fmu, params, inputs, n, dt, outputs = json.loads(sys.argv[1])
+ex = CosimExecution.from_step_size(step_size=int(round(dt * 1e9)))
+idx = ex.add_local_slave(CosimLocalSlave(fmu_path=fmu, instance_name="body"))
+vr = {v.name.decode(): v.reference for v in ex.slave_variables(idx)}
+for name, value in params.items():
+    if isinstance(value, bool):
+        ex.boolean_initial_value(idx, vr[name], value)
+    else:
+        ex.real_initial_value(idx, vr[name], value)
+for name, value in inputs.items():
+    ex.real_initial_value(idx, vr[name], value)
+last = CosimObserver.create_last_value()
+ex.add_observer(last)
+ok = ex.step(step_count=n)
+values = last.last_real_values(idx, [vr[o] for o in outputs])
+print(json.dumps({"ok": bool(ok), "values": list(values)}))
+"""
+
+
+def run_libcosim(fmu, params, inputs, n, dt, outputs):
+    """Run the FMU in libcosim in a child process (an abort there must not kill pytest)."""
+    arg = json.dumps([str(fmu), params, inputs, n, dt, outputs])
+    proc = subprocess.run([sys.executable, "-c", LIBCOSIM_SCRIPT, arg], capture_output=True,
+                          text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return json.loads(proc.stdout.strip().splitlines()[-1])

@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
-from helpers import random_body, random_case, random_ship, relative_error, still_ship
-from reference.newton_euler import newton_euler, total_energy
 from scipy.linalg import expm
 
+from helpers import random_body, random_case, random_ship, relative_error, still_ship
+from reference.newton_euler import newton_euler, total_energy
 from shippendulum import BodyParameters, ShipPendulum, SingularityError
 from shippendulum.variables import JOINTS, SHIP_SIGNALS
 
@@ -22,19 +22,17 @@ def test_locked_upright_on_still_ship_carries_its_weight():
 
 
 def test_specific_force_input_equals_acceleration_input():
+    from shippendulum.rotations import bryant_matrix
+
     rng = np.random.default_rng(11)
     locked, theta, omega, ship, tau = random_case(rng)
     body = BodyParameters.default()
     a = ShipPendulum(body, locked=locked).evaluate(theta, omega, ship, tau)
-    # same motion, expressed as an accelerometer's specific force a - g (S components)
-    R = ShipPendulum(body).ship_motion(ship)  # angles only used below
-    from shippendulum.rotations import bryant_matrix
-
-    g_S = bryant_matrix(R.angles).T @ np.array([0, 0, -body.g])
-    sf = dict(ship)
-    for i, k in enumerate(("ax", "ay", "az")):
-        sf[k] = ship[k] - g_S[i]
-    b = ShipPendulum(body, locked=locked, accel_includes_gravity=True).evaluate(theta, omega, sf, tau)
+    # the same motion as an accelerometer's specific force a - g, S components
+    g_S = bryant_matrix(np.array([ship["phi"], ship["theta"], ship["psi"]])).T @ [0, 0, -body.g]
+    sf = ship | {k: ship[k] - g_S[i] for i, k in enumerate(("ax", "ay", "az"))}
+    model = ShipPendulum(body, locked=locked, accel_includes_gravity=True)
+    b = model.evaluate(theta, omega, sf, tau)
     for name in ("omegadot", "deck_F", "deck_M", "joint_F", "joint_M"):
         np.testing.assert_allclose(getattr(b, name), getattr(a, name), rtol=1e-12, atol=1e-9)
 
@@ -105,8 +103,8 @@ def test_deck_load_balances_momentum_of_the_links(seed):
         P, H = np.zeros(3), np.zeros(3)
         for k in range(4):
             p, R = state[k]
-            v = _d(lambda s: at(s)[0][k][0], t, 1e-4)
-            Wx = _d(lambda s: at(s)[0][k][1], t, 1e-4) @ R.T
+            v = _d(lambda s, k=k: at(s)[0][k][0], t, 1e-4)
+            Wx = _d(lambda s, k=k: at(s)[0][k][1], t, 1e-4) @ R.T
             w = np.array([Wx[2, 1], Wx[0, 2], Wx[1, 0]])
             P += body.mass[k] * v
             H += np.cross(p - origin, body.mass[k] * v) + R @ body.inertia[k] @ R.T @ w

@@ -1,16 +1,14 @@
 """The built ShipPendulum.fmu through real FMI importers: fmpy and libcosim."""
 
 import re
-import subprocess
-import sys
 import zipfile
 from pathlib import Path
 from xml.etree import ElementTree
 
 import numpy as np
 import pytest
-from helpers import FmuSession, joint_names, random_ship, relative_error
 
+from helpers import FmuSession, joint_names, random_ship, relative_error, run_libcosim
 from shippendulum import ShipPendulum
 from shippendulum.integrate import DEFAULT_RTOL
 from shippendulum.variables import JOINTS, LINKS, SHIP_SIGNALS, VARIABLES
@@ -52,7 +50,7 @@ def _contract_names(text: str) -> set[str]:
     return names
 
 
-@pytest.mark.skipif(not CONTRACT.exists(), reason="shared/model-contract.md not beside the checkout")
+@pytest.mark.skipif(not CONTRACT.exists(), reason="shared/model-contract.md is not beside")
 def test_variables_are_exactly_the_contract_s(ship_pendulum_fmu):
     fmu_names = {sv.get("name") for sv in _md(ship_pendulum_fmu).iter("ScalarVariable")}
     contract = _contract_names(CONTRACT.read_text())
@@ -210,45 +208,6 @@ def test_tolerance_from_setup_experiment_is_honoured(ship_pendulum_fmu):
         s.close()
     assert errors[1e-9] < 1e-8
     assert errors[1e-3] > 100 * errors[1e-9]
-
-
-LIBCOSIM_SCRIPT = r"""
-import json, sys
-import numpy as np
-from libcosimpy.CosimExecution import CosimExecution
-from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-from libcosimpy.CosimObserver import CosimObserver
-from libcosimpy.CosimSlave import CosimLocalSlave
-
-log_output_level(CosimLogLevel.FATAL)
-fmu, params, inputs, n, dt, outputs = json.loads(sys.argv[1])
-ex = CosimExecution.from_step_size(step_size=int(round(dt * 1e9)))
-idx = ex.add_local_slave(CosimLocalSlave(fmu_path=fmu, instance_name="body"))
-vr = {v.name.decode(): v.reference for v in ex.slave_variables(idx)}
-for name, value in params.items():
-    if isinstance(value, bool):
-        ex.boolean_initial_value(idx, vr[name], value)
-    else:
-        ex.real_initial_value(idx, vr[name], value)
-for name, value in inputs.items():
-    ex.real_initial_value(idx, vr[name], value)
-last = CosimObserver.create_last_value()
-ex.add_observer(last)
-ok = ex.step(step_count=n)
-values = last.last_real_values(idx, [vr[o] for o in outputs])
-print(json.dumps({"ok": bool(ok), "values": list(values)}))
-"""
-
-
-def run_libcosim(fmu, params, inputs, n, dt, outputs):
-    """Run the FMU in libcosim in a child process (an abort there must not kill pytest)."""
-    import json
-
-    arg = json.dumps([str(fmu), params, inputs, n, dt, outputs])
-    proc = subprocess.run([sys.executable, "-c", LIBCOSIM_SCRIPT, arg], capture_output=True,
-                          text=True, timeout=300)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
 def test_libcosim_runs_the_fmu_and_agrees_with_python_face(ship_pendulum_fmu):

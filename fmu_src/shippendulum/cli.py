@@ -1,4 +1,4 @@
-"""The ``shippendulum`` command: ``build`` the FMUs, run the rolling-deck ``demo``."""
+"""The ``shippendulum`` command: ``build`` the FMUs, run the rolling-deck ``demo``, ``readme``."""
 
 from __future__ import annotations
 
@@ -15,6 +15,8 @@ def main(argv: list[str] | None = None) -> int:
     p_demo.add_argument("--out", default="out/demo", help="folder for the CSV and plot")
     p_demo.add_argument("--stop", type=float, default=20.0, help="simulated time, s")
     p_demo.add_argument("--fmu-dir", default="build", help="where the FMU is built")
+    p_readme = sub.add_parser("readme", help="rewrite the README's FMU interface table")
+    p_readme.add_argument("--path", default="README.md")
     args = parser.parse_args(argv)
 
     if args.command == "build":
@@ -27,6 +29,12 @@ def main(argv: list[str] | None = None) -> int:
         from .demo import run_demo
 
         run_demo(out=args.out, stop_time=args.stop, fmu_dir=args.fmu_dir)
+        return 0
+    if args.command == "readme":
+        from .readme import update_readme
+
+        update_readme(args.path)
+        print(f"updated the interface table in {args.path}")
         return 0
     return 2  # pragma: no cover
 
