@@ -18,7 +18,7 @@ def random_body(rng: np.random.Generator) -> BodyParameters:
     inertia = []
     for k in range(4):
         Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
-        principal = np.linalg.eigvalsh(base.inertia[k]) * rng.uniform(0.7, 1.3, 3)
+        principal = np.sort(np.linalg.eigvalsh(base.inertia[k]) * rng.uniform(0.7, 1.3, 3))
         principal[2] = min(principal[2], 0.95 * (principal[0] + principal[1]))
         inertia.append(Q @ np.diag(principal) @ Q.T)
     return BodyParameters.from_arrays(

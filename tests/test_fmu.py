@@ -1,6 +1,8 @@
 """The built ShipPendulum.fmu through real FMI importers: fmpy and libcosim."""
 
 import re
+import subprocess
+import sys
 import zipfile
 from pathlib import Path
 from xml.etree import ElementTree
@@ -232,3 +234,40 @@ def test_fmu_carries_its_own_copy_of_the_package(ship_pendulum_fmu):
 def test_variable_table_and_fmu_agree(ship_pendulum_fmu):
     svs = _md(ship_pendulum_fmu).find("ModelVariables").findall("ScalarVariable")
     assert [sv.get("name") for sv in svs] == [v.name for v in VARIABLES]
+
+
+ISOLATED_SCRIPT = r"""
+import sys
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
+                       fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                       fmi2CallbackLoggerTYPE, free)
+fmu = sys.argv[1]
+md = read_model_description(fmu)
+log = []
+cb = fmi2CallbackFunctions()
+cb.logger = fmi2CallbackLoggerTYPE(lambda e, i, s, c, m: log.append(m.decode()))
+cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+unzip = str(extract(fmu))
+s = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier="ShipPendulum",
+              instanceName="away")
+s.instantiate(loggingOn=True, callbacks=cb)
+s.setupExperiment(startTime=0.0)
+s.enterInitializationMode()
+s.exitInitializationMode()
+s.doStep(0.0, 0.01)
+print(unzip)
+print("\n".join(log))
+assert "shippendulum" not in sys.modules or sys.modules["shippendulum"].__file__.startswith(unzip)
+"""
+
+
+def test_fmu_runs_on_its_own_copy_away_from_the_checkout(ship_pendulum_fmu, tmp_path):
+    """In a fresh process, started elsewhere, the FMU imports the package from its resources."""
+    proc = subprocess.run([sys.executable, "-c", ISOLATED_SCRIPT, str(ship_pendulum_fmu)],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    unzip, *log = proc.stdout.splitlines()
+    origin = next(line for line in log if "model code from" in line).rsplit(" ", 1)[1]
+    assert origin.startswith(unzip) and origin.endswith("resources/shippendulum")

@@ -7,9 +7,12 @@ the dynamics :class:`shippendulum.model.ShipPendulum`, the FMI plumbing
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 from pythonfmu.default_experiment import DefaultExperiment
 
+import shippendulum
 from shippendulum.body import BodyParameters, ParameterError
 from shippendulum.fmi import ContractSlave
 from shippendulum.integrate import DEFAULT_RTOL, IntegrationError
@@ -83,7 +86,8 @@ class ShipPendulum(ContractSlave):
         self.theta = self.values["theta0"].copy()
         self.omega = np.where(self.model.free[:, None], self.values["omega0"], 0.0)
         self.log_info(f"initialized: locked joints {list(self.model.locked) or 'none'}, "
-                      f"relative tolerance {self.rtol:g}")
+                      f"relative tolerance {self.rtol:g}, model code from "
+                      f"{Path(shippendulum.__file__).parent}")
         self._outputs = None
 
     def on_set(self, var):
