@@ -37,12 +37,13 @@ def test_specific_force_input_equals_acceleration_input():
         np.testing.assert_allclose(getattr(b, name), getattr(a, name), rtol=1e-12, atol=1e-9)
 
 
+@pytest.mark.parametrize("core", ["numpy", "compiled"])
 @pytest.mark.parametrize("seed", range(40))
-def test_agrees_with_independent_newton_euler(seed):
+def test_agrees_with_independent_newton_euler(seed, core):
     rng = np.random.default_rng(seed)
     body = random_body(rng)
     locked, theta, omega, ship, tau = random_case(rng)
-    out = ShipPendulum(body, locked=locked).evaluate(theta, omega, ship, tau)
+    out = ShipPendulum(body, locked=locked, core=core).evaluate(theta, omega, ship, tau)
     ref = newton_euler(body.mass, body.com, body.distal, body.inertia, theta, omega, ship, tau,
                        locked=locked, g=body.g)
     for name in ("omegadot", "joint_F", "joint_M", "deck_F", "deck_M", "com"):

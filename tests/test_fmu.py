@@ -269,5 +269,23 @@ def test_fmu_runs_on_its_own_copy_away_from_the_checkout(ship_pendulum_fmu, tmp_
                           cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr[-2000:]
     unzip, *log = proc.stdout.splitlines()
-    origin = next(line for line in log if "model code from" in line).rsplit(" ", 1)[1]
+    line = next(x for x in log if "model code from" in x)
+    origin = line.split("model code from ", 1)[1].split(",")[0]
     assert origin.startswith(unzip) and origin.endswith("resources/shippendulum")
+
+
+@pytest.mark.parametrize("choice, expected", [(None, "compiled core"), ("numpy", "numpy core")])
+def test_fmu_says_which_core_it_uses(ship_pendulum_fmu, tmp_path, choice, expected):
+    import os
+
+    env = dict(os.environ)
+    env.pop("SHIPPENDULUM_CORE", None)
+    if choice:
+        env["SHIPPENDULUM_CORE"] = choice
+    proc = subprocess.run([sys.executable, "-c", ISOLATED_SCRIPT, str(ship_pendulum_fmu)],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=120, env=env)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    line = next(x for x in proc.stdout.splitlines() if "model code from" in x)
+    assert expected in line
+    if expected == "compiled core":
+        assert "resources/shippendulum/_ccore" in line  # the FMU's own copy of the library

@@ -101,6 +101,10 @@ class ShipMotion:
             accel += R.T @ np.array([0.0, 0.0, -g])
         return cls(s[0:3], s[3:6], s[6:9], accel)
 
+    def vector(self) -> np.ndarray:
+        """The 12 signals in contract order, accelerations gravity-free."""
+        return np.concatenate([self.angles, self.omega, self.alpha, self.accel])
+
 
 def inertia_in_inertial_frame(R: np.ndarray, inertia: np.ndarray) -> np.ndarray:
     """Eq. 17, ``I^{k0} = R I^k R^T`` with column-vector ``R`` (see module notes).

@@ -7,8 +7,9 @@ from collections.abc import Iterable, Mapping
 import numpy as np
 
 from .body import BodyParameters
+from .compiled import CompiledCore, load_core
 from .dynamics import DynamicsResult, ShipMotion, solve_dynamics
-from .integrate import DEFAULT_RTOL, integrate_interval
+from .integrate import ATOL_FACTOR, DEFAULT_RTOL, IntegrationError, integrate_interval
 from .rotations import bryant_rate_matrix, near_singularity
 from .variables import JOINTS, SHIP_SIGNALS
 
@@ -41,6 +42,12 @@ def check_finite(values: np.ndarray, names: Iterable[str]) -> None:
         raise InputError(f"input '{name}' is not finite ({values[bad[0]]})")
 
 
+def singularity_message(joint: str, y: float) -> str:
+    """What to say when a free joint reaches the Bryant singularity."""
+    return (f"{joint}.theta_y = {np.degrees(y):.3f} deg: Bryant angles are singular at +-90 deg "
+            "(the segment lies flat: the body has fallen)")
+
+
 class ShipPendulum:
     """The 18-DOF ship–inverted-pendulum (4BAR) with optional locked joints.
 
@@ -50,6 +57,9 @@ class ShipPendulum:
     locked : iterable of joint names (``ankle``, ``knee``, ``waist``, ``neck``)
     accel_includes_gravity : bool
         Ship accelerations are an accelerometer's specific force.
+    core : ``"auto"``, ``"compiled"`` or ``"numpy"``
+        ``auto`` uses the compiled library when it loads (see
+        :mod:`shippendulum.compiled`), else the numpy reference path.
 
     Examples
     --------
@@ -63,6 +73,7 @@ class ShipPendulum:
         body: BodyParameters | None = None,
         locked: Iterable[str] = (),
         accel_includes_gravity: bool = False,
+        core: str = "auto",
     ) -> None:
         self.body = body if body is not None else BodyParameters.default()
         self.body.validate()
@@ -73,12 +84,33 @@ class ShipPendulum:
         self.locked = locked
         self.free = np.array([j not in locked for j in JOINTS])
         self.accel_includes_gravity = bool(accel_includes_gravity)
+        if core not in ("auto", "compiled", "numpy"):
+            raise ValueError(f"core must be 'auto', 'compiled' or 'numpy', not {core!r}")
+        lib = None if core == "numpy" else load_core()
+        if core == "compiled" and lib is None:
+            from .compiled import LOAD_ERROR
+
+            raise RuntimeError(f"the compiled core is not available: {LOAD_ERROR}")
+        self.compiled = (CompiledCore(lib, self.body, self.free, self.accel_includes_gravity)
+                         if lib else None)
+
+    @property
+    def core(self) -> str:
+        """``"compiled"`` or ``"numpy"``: the path this model uses."""
+        return "compiled" if self.compiled else "numpy"
+
+    def ship_vector(self, ship: Mapping[str, float] | np.ndarray) -> np.ndarray:
+        """Ship inputs (mapping, or 12-vector in contract order) as a checked 12-vector."""
+        s = ship_vector(ship) if isinstance(ship, Mapping) else np.asarray(ship, dtype=float)
+        if s.shape != (12,):
+            raise InputError(f"ship motion must have the 12 signals {SHIP_SIGNALS}")
+        check_finite(s, ("ship." + n for n in SHIP_SIGNALS))
+        return s
 
     def ship_motion(self, ship: Mapping[str, float] | np.ndarray) -> ShipMotion:
         """Ship inputs (mapping, or 12-vector in contract order) as a :class:`ShipMotion`."""
-        s = ship_vector(ship) if isinstance(ship, Mapping) else np.asarray(ship, dtype=float)
-        check_finite(s, ("ship." + n for n in SHIP_SIGNALS))
-        return ShipMotion.from_vector(s, self.accel_includes_gravity, self.body.g)
+        return ShipMotion.from_vector(self.ship_vector(ship), self.accel_includes_gravity,
+                                      self.body.g)
 
     def evaluate(self, theta, omega, ship, tau) -> DynamicsResult:
         """Instantaneous accelerations and loads (no integration).
@@ -91,7 +123,16 @@ class ShipPendulum:
         """
         theta, omega, tau = (np.asarray(a, dtype=float).reshape(4, 3) for a in (theta, omega, tau))
         check_finite(tau, (f"{j}.tau_{a}" for j in JOINTS for a in "xyz"))
-        return solve_dynamics(self.body, theta, omega, self.ship_motion(ship), tau, self.free)
+        s = self.ship_vector(ship)
+        if self.compiled is None:
+            sm = ShipMotion.from_vector(s, self.accel_includes_gravity, self.body.g)
+            return solve_dynamics(self.body, theta, omega, sm, tau, self.free)
+        st, out = self.compiled.evaluate(theta, omega, s, tau)
+        if st:
+            raise IntegrationError(f"compiled core: {self.compiled.status_text(st)}")
+        out = out.copy()
+        return DynamicsResult(out[0:12].reshape(4, 3), out[12:24].reshape(4, 3),
+                              out[24:36].reshape(4, 3), out[36:39], out[39:42], out[42:45])
 
     def state_derivative(self, y: np.ndarray, ship: ShipMotion, tau: np.ndarray) -> np.ndarray:
         """First-order form, Eq. 28: ``y = [theta, omega]`` (24,), ``dy/dt = [T omega, omegadot]``.
@@ -104,10 +145,7 @@ class ShipPendulum:
         dtheta = np.zeros((4, 3))
         for j in np.flatnonzero(self.free):
             if near_singularity(theta[j]):
-                raise SingularityError(
-                    f"{JOINTS[j]}.theta_y = {np.degrees(theta[j, 1]):.3f} deg: Bryant angles are "
-                    "singular at +-90 deg (the segment lies flat: the body has fallen)"
-                )
+                raise SingularityError(singularity_message(JOINTS[j], theta[j, 1]))
             dtheta[j] = bryant_rate_matrix(theta[j]) @ omega[j]
         return np.concatenate([dtheta.ravel(), out.omegadot.ravel()])
 
@@ -126,10 +164,28 @@ class ShipPendulum:
         Returns the new ``theta`` and ``omega`` (4, 3) and the suggested next
         internal step (s).  Locked joints keep their angles and zero rate.
         """
-        sm = self.ship_motion(ship)
+        s = self.ship_vector(ship)
         tau = np.asarray(tau, dtype=float).reshape(4, 3)
         check_finite(tau, (f"{j}.tau_{a}" for j in JOINTS for a in "xyz"))
         omega = np.where(self.free[:, None], np.asarray(omega, dtype=float).reshape(4, 3), 0.0)
         y0 = np.concatenate([np.asarray(theta, dtype=float).ravel(), omega.ravel()])
-        y, h, _ = integrate_interval(lambda y: self.state_derivative(y, sm, tau), y0, dt, rtol, h0)
-        return y[:12].reshape(4, 3), y[12:].reshape(4, 3), h
+        if self.compiled is None:
+            sm = ShipMotion.from_vector(s, self.accel_includes_gravity, self.body.g)
+            y, h, _ = integrate_interval(lambda y: self.state_derivative(y, sm, tau), y0, dt,
+                                         rtol, h0)
+            return y[:12].reshape(4, 3), y[12:].reshape(4, 3), h
+        c = self.compiled
+        c.y[:], c.ship[:], c.tau[:] = y0, s, tau.ravel()
+        self.raise_for_status(c.call_advance(dt, rtol, ATOL_FACTOR, h0), dt)
+        y = c.y.copy()
+        return y[:12].reshape(4, 3), y[12:].reshape(4, 3), c.h.value
+
+    def raise_for_status(self, status: int, dt: float) -> None:
+        """Turn a compiled-core status into the numpy path's exception."""
+        if status == 1:
+            j = self.compiled.detail.value
+            angle = self.compiled.y[3 * j + 1]  # the trial state that reached it
+            raise SingularityError(singularity_message(JOINTS[j], angle))
+        if status:
+            raise IntegrationError(f"step of {dt:g} s failed: "
+                                   f"{self.compiled.status_text(status)}")

@@ -14,6 +14,7 @@ from pythonfmu.default_experiment import DefaultExperiment
 
 import shippendulum
 from shippendulum.body import BodyParameters, ParameterError
+from shippendulum.compiled import core_description
 from shippendulum.fmi import ContractSlave
 from shippendulum.integrate import DEFAULT_RTOL, IntegrationError
 from shippendulum.model import InputError, SingularityError
@@ -87,7 +88,7 @@ class ShipPendulum(ContractSlave):
         self.omega = np.where(self.model.free[:, None], self.values["omega0"], 0.0)
         self.log_info(f"initialized: locked joints {list(self.model.locked) or 'none'}, "
                       f"relative tolerance {self.rtol:g}, model code from "
-                      f"{Path(shippendulum.__file__).parent}")
+                      f"{Path(shippendulum.__file__).parent}, {core_description()}")
         self._outputs = None
 
     def on_set(self, var):

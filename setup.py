@@ -1,0 +1,18 @@
+"""Build the compiled dynamics core (a plain C library, loaded with ctypes).
+
+Everything else about the package is in pyproject.toml.
+"""
+
+from setuptools import Extension, setup
+
+setup(
+    ext_modules=[
+        Extension(
+            "shippendulum._ccore",
+            sources=["fmu_src/shippendulum/ccore/shippendulum_core.c"],
+            extra_compile_args=["-O3", "-std=c99"],
+            libraries=["m"],
+            py_limited_api=False,
+        )
+    ]
+)

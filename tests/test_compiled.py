@@ -1,0 +1,58 @@
+"""The compiled core against the numpy reference path (1e-12 relative)."""
+
+import numpy as np
+import pytest
+
+from helpers import random_body, random_case, relative_error, still_ship
+from shippendulum import ShipPendulum, SingularityError
+from shippendulum.compiled import load_core
+
+pytestmark = pytest.mark.skipif(load_core() is None, reason="compiled core not built")
+OUTPUTS = ("omegadot", "joint_F", "joint_M", "deck_F", "deck_M", "com")
+
+
+@pytest.mark.parametrize("gravity_in_accel", [False, True])
+@pytest.mark.parametrize("seed", range(30))
+def test_evaluate_agrees_with_numpy(seed, gravity_in_accel):
+    rng = np.random.default_rng(1000 + seed)
+    body = random_body(rng)
+    locked, theta, omega, ship, tau = random_case(rng)
+    kw = dict(locked=locked, accel_includes_gravity=gravity_in_accel)
+    a = ShipPendulum(body, core="compiled", **kw).evaluate(theta, omega, ship, tau)
+    b = ShipPendulum(body, core="numpy", **kw).evaluate(theta, omega, ship, tau)
+    for name in OUTPUTS:
+        assert relative_error(getattr(a, name), getattr(b, name)) < 1e-12, name
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_advance_agrees_with_numpy(seed):
+    rng = np.random.default_rng(2000 + seed)
+    body = random_body(rng)
+    locked, theta, omega, ship, tau = random_case(rng)
+    omega, tau = omega * 0.2, tau * 0.1
+    a = ShipPendulum(body, locked=locked, core="compiled")
+    b = ShipPendulum(body, locked=locked, core="numpy")
+    ya, yb = (theta, omega, None), (theta, omega, None)
+    for _ in range(5):
+        ya = a.advance(ya[0], ya[1], ship, tau, 0.01, h0=ya[2])
+        yb = b.advance(yb[0], yb[1], ship, tau, 0.01, h0=yb[2])
+    assert relative_error(ya[0], yb[0]) < 1e-12
+    assert relative_error(ya[1], yb[1]) < 1e-12
+    # (the suggested next step is not compared: it comes from the error estimate, a small
+    # difference of large terms whose rounding differs between C and numpy)
+
+
+def test_compiled_singularity_is_reported_like_numpy():
+    theta = np.zeros((4, 3))
+    theta[2, 1] = np.radians(89.99)
+    zero = np.zeros((4, 3))
+    for core in ("compiled", "numpy"):
+        with pytest.raises(SingularityError, match="waist.theta_y"):
+            ShipPendulum(core=core).advance(theta, zero, still_ship(), zero, 0.01)
+
+
+def test_core_choice():
+    assert ShipPendulum(core="compiled").core == "compiled"
+    assert ShipPendulum(core="numpy").core == "numpy"
+    with pytest.raises(ValueError, match="core"):
+        ShipPendulum(core="fortran")
