@@ -25,6 +25,11 @@ _HERE = Path(__file__).resolve().parent
 _P = ctypes.c_void_p
 _STATUS = {1: "singular", 2: "step size underflow", 3: "non-finite state", 4: "mass matrix not SPD"}
 N_OUT = 45
+#: layout of the 45 outputs (the fields of :class:`~shippendulum.dynamics.DynamicsResult`)
+OUT_SLICES = {"omegadot": slice(0, 12), "joint_F": slice(12, 24), "joint_M": slice(24, 36),
+              "deck_F": slice(36, 39), "deck_M": slice(39, 42), "com": slice(42, 45)}
+OUT_SHAPES = {"omegadot": (4, 3), "joint_F": (4, 3), "joint_M": (4, 3), "deck_F": (3,),
+              "deck_M": (3,), "com": (3,)}
 ABI_VERSION = 2
 
 

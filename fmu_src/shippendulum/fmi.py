@@ -63,10 +63,14 @@ class ContractSlave(Fmi2Slave):
                 kw.update(causality=Fmi2Causality.output, variability=Fmi2Variability.continuous)
             cls = Real if var.type == "Real" else Boolean
             self.register_variable(cls(var.name, **kw), nested=False)
+        # flat tables for the fast get_real / set_real below
+        self._real_getters = {vr: v.getter for vr, v in self.vars.items() if isinstance(v, Real)}
+        self._real_setters = {vr: v.setter for vr, v in self.vars.items()
+                              if isinstance(v, Real) and v.setter is not None}
 
     def _getter(self, var: Variable):
         if var.kind == "output":
-            return lambda: self.output_value(var)
+            return self.output_getter(var)
         arr, idx = self.values[var.group], var.index
         if var.type == "Boolean":
             return lambda: bool(arr[idx])
@@ -74,20 +78,39 @@ class ContractSlave(Fmi2Slave):
 
     def _setter(self, var: Variable):
         arr, idx = self.values[var.group], var.index
+        if len(idx) == 3 and idx[1] != idx[2]:  # an off-diagonal element of a symmetric tensor
+            mirror = (idx[0], idx[2], idx[1])
+
+            def set_symmetric(value):
+                arr[idx] = arr[mirror] = value
+                self.inputs_changed = True
+
+            return set_symmetric
 
         def set_value(value):
             arr[idx] = value
-            if len(idx) == 3 and idx[1] != idx[2]:  # symmetric tensor element
-                arr[idx[0], idx[2], idx[1]] = value
-            self.on_set(var)
+            self.inputs_changed = True
 
         return set_value
 
-    def on_set(self, var: Variable) -> None:
-        """Hook called after a variable is set (e.g. to invalidate cached outputs)."""
+    #: set by every setter; slaves use it to know when cached outputs are stale
+    inputs_changed = True
 
-    def output_value(self, var: Variable) -> float:  # pragma: no cover - abstract
+    def output_getter(self, var: Variable):  # pragma: no cover - abstract
+        """A function returning the current value of output ``var``."""
         raise NotImplementedError
+
+    # pythonfmu's get_real/set_real check every variable's type on every call; these
+    # look the accessor up in a table built once (an unknown or non-Real reference
+    # still raises, which pythonfmu reports as an error status).
+    def get_real(self, vrs):
+        getters = self._real_getters
+        return [getters[vr]() for vr in vrs]
+
+    def set_real(self, vrs, values):
+        setters = self._real_setters
+        for vr, value in zip(vrs, values):
+            setters[vr](value)
 
     # --- logging ----------------------------------------------------------------------
     def log_error(self, message: str) -> None:

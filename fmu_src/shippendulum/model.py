@@ -7,11 +7,13 @@ from collections.abc import Iterable, Mapping
 import numpy as np
 
 from .body import BodyParameters
-from .compiled import CompiledCore, load_core
+from .compiled import OUT_SHAPES, OUT_SLICES, CompiledCore, load_core
 from .dynamics import DynamicsResult, ShipMotion, solve_dynamics
 from .integrate import ATOL_FACTOR, DEFAULT_RTOL, IntegrationError, integrate_interval
 from .rotations import bryant_rate_matrix, near_singularity
 from .variables import JOINTS, SHIP_SIGNALS
+
+TAU_NAMES = tuple(f"{j}.tau_{a}" for j in JOINTS for a in "xyz")
 
 
 class SingularityError(RuntimeError):
@@ -36,6 +38,8 @@ def ship_vector(ship: Mapping[str, float]) -> np.ndarray:
 def check_finite(values: np.ndarray, names: Iterable[str]) -> None:
     """Raise :class:`InputError` naming the first non-finite value."""
     values = np.asarray(values, dtype=float).ravel()
+    if np.isfinite(values).all():
+        return
     bad = np.flatnonzero(~np.isfinite(values))
     if bad.size:
         name = list(names)[bad[0]]
@@ -121,18 +125,29 @@ class ShipPendulum:
             Rows ankle, knee, waist, neck; columns x, y, z (contract meanings).
         ship : mapping of the twelve ship signals (``phi`` … ``az``) or 12-vector.
         """
-        theta, omega, tau = (np.asarray(a, dtype=float).reshape(4, 3) for a in (theta, omega, tau))
-        check_finite(tau, (f"{j}.tau_{a}" for j in JOINTS for a in "xyz"))
-        s = self.ship_vector(ship)
+        theta, omega, tau = (np.asarray(a, dtype=float).ravel() for a in (theta, omega, tau))
+        check_finite(tau, TAU_NAMES)
+        out = self.evaluate_flat(theta, omega, self.ship_vector(ship), tau).copy()
+        return DynamicsResult(*(out[OUT_SLICES[k]].reshape(OUT_SHAPES[k]) for k in OUT_SLICES))
+
+    def evaluate_flat(self, theta: np.ndarray, omega: np.ndarray, ship: np.ndarray,
+                      tau: np.ndarray) -> np.ndarray:
+        """:meth:`evaluate` on flat, checked inputs (12, 12, 12, 12): the 45 outputs.
+
+        The layout is :data:`~shippendulum.compiled.OUT_SLICES`.  No checks and no
+        copies: the FMU's hot path.  The compiled path returns its own buffer.
+        """
         if self.compiled is None:
-            sm = ShipMotion.from_vector(s, self.accel_includes_gravity, self.body.g)
-            return solve_dynamics(self.body, theta, omega, sm, tau, self.free)
-        st, out = self.compiled.evaluate(theta, omega, s, tau)
+            sm = ShipMotion.from_vector(ship, self.accel_includes_gravity, self.body.g)
+            r = solve_dynamics(self.body, theta.reshape(4, 3), omega.reshape(4, 3), sm,
+                               tau.reshape(4, 3), self.free)
+            return np.concatenate([np.ravel(getattr(r, k)) for k in OUT_SLICES])
+        c = self.compiled
+        c.theta[:], c.omega[:], c.ship[:], c.tau[:] = theta, omega, ship, tau
+        st = c.call_evaluate()
         if st:
-            raise IntegrationError(f"compiled core: {self.compiled.status_text(st)}")
-        out = out.copy()
-        return DynamicsResult(out[0:12].reshape(4, 3), out[12:24].reshape(4, 3),
-                              out[24:36].reshape(4, 3), out[36:39], out[39:42], out[42:45])
+            raise IntegrationError(f"compiled core: {c.status_text(st)}")
+        return c.out
 
     def state_derivative(self, y: np.ndarray, ship: ShipMotion, tau: np.ndarray) -> np.ndarray:
         """First-order form, Eq. 28: ``y = [theta, omega]`` (24,), ``dy/dt = [T omega, omegadot]``.
@@ -165,20 +180,30 @@ class ShipPendulum:
         internal step (s).  Locked joints keep their angles and zero rate.
         """
         s = self.ship_vector(ship)
-        tau = np.asarray(tau, dtype=float).reshape(4, 3)
-        check_finite(tau, (f"{j}.tau_{a}" for j in JOINTS for a in "xyz"))
+        tau = np.asarray(tau, dtype=float).ravel()
+        check_finite(tau, TAU_NAMES)
         omega = np.where(self.free[:, None], np.asarray(omega, dtype=float).reshape(4, 3), 0.0)
         y0 = np.concatenate([np.asarray(theta, dtype=float).ravel(), omega.ravel()])
+        y, h = self.advance_flat(y0, s, tau, dt, rtol, h0)
+        return y[:12].reshape(4, 3), y[12:].reshape(4, 3), h
+
+    def advance_flat(self, y0: np.ndarray, ship: np.ndarray, tau: np.ndarray, dt: float,
+                     rtol: float = DEFAULT_RTOL,
+                     h0: float | None = None) -> tuple[np.ndarray, float]:
+        """:meth:`advance` on a flat, checked state ``[theta, omega]`` (24,): new state, next h.
+
+        Locked joints' rates in ``y0`` must be zero.  Returns a new array.
+        """
         if self.compiled is None:
-            sm = ShipMotion.from_vector(s, self.accel_includes_gravity, self.body.g)
+            sm = ShipMotion.from_vector(ship, self.accel_includes_gravity, self.body.g)
+            tau = tau.reshape(4, 3)
             y, h, _ = integrate_interval(lambda y: self.state_derivative(y, sm, tau), y0, dt,
                                          rtol, h0)
-            return y[:12].reshape(4, 3), y[12:].reshape(4, 3), h
+            return y, h
         c = self.compiled
-        c.y[:], c.ship[:], c.tau[:] = y0, s, tau.ravel()
+        c.y[:], c.ship[:], c.tau[:] = y0, ship, tau
         self.raise_for_status(c.call_advance(dt, rtol, ATOL_FACTOR, h0), dt)
-        y = c.y.copy()
-        return y[:12].reshape(4, 3), y[12:].reshape(4, 3), c.h.value
+        return c.y.copy(), c.h.value
 
     def raise_for_status(self, status: int, dt: float) -> None:
         """Turn a compiled-core status into the numpy path's exception."""

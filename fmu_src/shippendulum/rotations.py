@@ -34,24 +34,25 @@ def bryant_matrix(angles: np.ndarray) -> np.ndarray:
 
     Parameters
     ----------
-    angles : (3,) array, rad
+    angles : (..., 3) array, rad
         Bryant angles ``(x, y, z)`` of the child frame relative to its parent.
 
     Returns
     -------
-    (3, 3) array
+    (..., 3, 3) array
         ``R`` with ``v_parent = R @ v_child`` (the transpose of the paper's
         row-vector ``R^{k0}``).
     """
-    cx, cy, cz = np.cos(angles)
-    sx, sy, sz = np.sin(angles)
-    return np.array(
-        [
-            [cy * cz, -cy * sz, sy],
-            [sx * sy * cz + cx * sz, -sx * sy * sz + cx * cz, -sx * cy],
-            [-cx * sy * cz + sx * sz, cx * sy * sz + sx * cz, cx * cy],
-        ]
-    )
+    angles = np.asarray(angles, dtype=float)
+    c, s = np.cos(angles), np.sin(angles)
+    cx, cy, cz = c[..., 0], c[..., 1], c[..., 2]
+    sx, sy, sz = s[..., 0], s[..., 1], s[..., 2]
+    rows = [
+        [cy * cz, -cy * sz, sy],
+        [sx * sy * cz + cx * sz, -sx * sy * sz + cx * cz, -sx * cy],
+        [-cx * sy * cz + sx * sz, cx * sy * sz + sx * cz, cx * cy],
+    ]
+    return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
 
 
 def bryant_rate_matrix(angles: np.ndarray) -> np.ndarray:
@@ -98,22 +99,26 @@ def angular_velocity_from_rates(
 
     Parameters
     ----------
-    angles : (3,) rad; rates : (3,) rad/s; accels : (3,) rad/s^2 (default zero)
+    angles : (..., 3) rad; rates : (..., 3) rad/s; accels : (..., 3) rad/s^2 (default 0)
 
     Returns
     -------
-    omega : (3,) rad/s, omegadot : (3,) rad/s^2, both in child components.
+    omega : (..., 3) rad/s, omegadot : (..., 3) rad/s^2, both in child components.
     """
-    _, y, z = angles
-    _, yd, zd = rates
+    angles, rates = np.asarray(angles, dtype=float), np.asarray(rates, dtype=float)
+    accels = np.zeros_like(rates) if accels is None else np.asarray(accels, dtype=float)
+    y, z = angles[..., 1], angles[..., 2]
+    xd, yd, zd = rates[..., 0], rates[..., 1], rates[..., 2]
+    xa, ya, za = accels[..., 0], accels[..., 1], accels[..., 2]
     cy, sy, cz, sz = np.cos(y), np.sin(y), np.cos(z), np.sin(z)
-    E = np.array([[cy * cz, sz, 0.0], [-cy * sz, cz, 0.0], [sy, 0.0, 1.0]])
-    Ed = np.array(
+    omega = np.stack([cy * cz * xd + sz * yd, -cy * sz * xd + cz * yd, sy * xd + zd], axis=-1)
+    # E @ accels + dE/dt @ rates
+    omegadot = np.stack(
         [
-            [-sy * yd * cz - cy * sz * zd, cz * zd, 0.0],
-            [sy * yd * sz - cy * cz * zd, -sz * zd, 0.0],
-            [cy * yd, 0.0, 0.0],
-        ]
+            cy * cz * xa + sz * ya + (-sy * yd * cz - cy * sz * zd) * xd + cz * zd * yd,
+            -cy * sz * xa + cz * ya + (sy * yd * sz - cy * cz * zd) * xd - sz * zd * yd,
+            sy * xa + za + cy * yd * xd,
+        ],
+        axis=-1,
     )
-    accels = np.zeros(3) if accels is None else np.asarray(accels, dtype=float)
-    return E @ rates, E @ accels + Ed @ rates
+    return omega, omegadot

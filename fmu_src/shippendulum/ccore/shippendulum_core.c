@@ -109,16 +109,17 @@ static int cholesky_solve(int n, double *M, double *b)
 }
 
 /*
- * Accelerations and loads for one state (dynamics.solve_dynamics).
+ * Accelerations and loads for one state (dynamics.solve_dynamics); with loads = 0 only
+ * the rows of the free joints are assembled and only omegadot (12) is written.
  *
  * params: NPARAM doubles; theta, omega, tau: 12 (joint-major); ship: 12 in contract
  * order (accelerations gravity-free, or a specific force if accel_includes_gravity);
  * free: 4 ints.
  * out: NOUT doubles.  omega of locked joints is ignored.
  */
-int sp_evaluate(const double *params, const double *theta, const double *omega_in,
-                const double *ship_in, const double *tau, const int *free,
-                int accel_includes_gravity, double *out)
+static int evaluate(const double *params, const double *theta, const double *omega_in,
+                    const double *ship_in, const double *tau, const int *free,
+                    int accel_includes_gravity, int loads, double *out)
 {
     const double *mass = params, *com = params + 4, *distal = params + 16, *inertia = params + 28;
     const double g = params[64];
@@ -218,6 +219,7 @@ int sp_evaluate(const double *params, const double *theta, const double *omega_i
                 WI[r][j] = W[k][r][0] * I0[k][0][j] + W[k][r][1] * I0[k][1][j]
                            + W[k][r][2] * I0[k][2][j];
         for (int r = 0; r < nk; r++) {
+            if (!loads && (r < 6 || !free[(r - 6) / 3])) continue;  /* only the solved rows */
             const double *v = VQ[k][r], *wr = W[k][r];
             d[r] += v[0] * F[k][0] + v[1] * F[k][1] + v[2] * F[k][2]
                     + wr[0] * T[k][0] + wr[1] * T[k][1] + wr[2] * T[k][2];
@@ -227,7 +229,7 @@ int sp_evaluate(const double *params, const double *theta, const double *omega_i
                            + WI[r][0] * wc[0] + WI[r][1] * wc[1] + WI[r][2] * wc[2];
             }
         }
-        for (int r = 18; r < 18 + 3 * k; r++) {   /* auxiliary rows (no angular part) */
+        for (int r = 18; r < (loads ? 18 + 3 * k : 18); r++) {  /* auxiliary rows (loads) */
             const double *v = VQ[k][r];
             d[r] += v[0] * F[k][0] + v[1] * F[k][1] + v[2] * F[k][2];
             for (int c = 0; c < nk; c++) {
@@ -260,6 +262,10 @@ int sp_evaluate(const double *params, const double *theta, const double *omega_i
         int st = cholesky_solve(n, M, b);
         if (st) return st;
         for (int a = 0; a < n; a++) xdd[idx[a]] = b[a];
+    }
+    if (!loads) {  /* the integrator needs the accelerations only */
+        for (int j = 0; j < 12; j++) out[j] = xdd[6 + j];
+        return SP_OK;
     }
     double res[NR];
     for (int r = 0; r < NR; r++) {
@@ -303,6 +309,13 @@ int sp_evaluate(const double *params, const double *theta, const double *omega_i
     return SP_OK;
 }
 
+int sp_evaluate(const double *params, const double *theta, const double *omega,
+                const double *ship, const double *tau, const int *free,
+                int accel_includes_gravity, double *out)
+{
+    return evaluate(params, theta, omega, ship, tau, free, accel_includes_gravity, 1, out);
+}
+
 /* ---------------------------------------------------------------------------------------- */
 /* First-order form (Eq. 28) and the Dormand-Prince 5(4) integrator of integrate.py          */
 
@@ -316,7 +329,7 @@ typedef struct {
 
 static int rhs(rhs_ctx *c, const double *y, double *dy)
 {
-    int st = sp_evaluate(c->params, y, y + 12, c->ship, c->tau, c->free, c->aig, c->out);
+    int st = evaluate(c->params, y, y + 12, c->ship, c->tau, c->free, c->aig, 0, c->out);
     if (st) return st;
     for (int j = 0; j < NL; j++) {
         double *td = dy + 3 * j;

@@ -14,12 +14,14 @@ from pythonfmu.default_experiment import DefaultExperiment
 
 import shippendulum
 from shippendulum.body import BodyParameters, ParameterError
-from shippendulum.compiled import core_description
+from shippendulum.compiled import OUT_SLICES, core_description
 from shippendulum.fmi import ContractSlave
 from shippendulum.integrate import DEFAULT_RTOL, IntegrationError
-from shippendulum.model import InputError, SingularityError
+from shippendulum.model import TAU_NAMES, InputError, SingularityError, check_finite
 from shippendulum.model import ShipPendulum as Model
 from shippendulum.variables import JOINTS, SHIP_SIGNALS, VARIABLES
+
+SHIP_NAMES = tuple(f"ship.{n}" for n in SHIP_SIGNALS)
 
 
 class ShipPendulum(ContractSlave):
@@ -47,14 +49,13 @@ class ShipPendulum(ContractSlave):
             "theta0": np.zeros((4, 3)), "omega0": np.zeros((4, 3)),
             "ship": np.zeros(12), "tau": np.zeros((4, 3)),
         }
+        self.y = np.zeros(24)  # the state: theta (12) then omega (12), as in Eq. 28
+        self.out = np.full(45, np.nan)  # accelerations and loads, layout OUT_SLICES
         self.register_table()
         self.rtol = DEFAULT_RTOL
         self.model: Model | None = None
-        self.theta = np.zeros((4, 3))
-        self.omega = np.zeros((4, 3))
         self.h = 0.0  # integrator's suggested next step (s), 0: none yet
         self.refused: str | None = None  # why initialization refused the parameters
-        self._outputs = None
 
     # --- lifecycle ---------------------------------------------------------------------
     def setup_experiment(self, start_time, stop_time, tolerance):
@@ -76,6 +77,11 @@ class ShipPendulum(ContractSlave):
         locked = [j for j, lk in zip(JOINTS, v["locked"]) if lk]
         return Model(body, locked=locked, accel_includes_gravity=bool(v["accel_includes_gravity"]))
 
+    def _start_state(self) -> np.ndarray:
+        free = ~self.values["locked"]
+        return np.concatenate([self.values["theta0"].ravel(),
+                               (self.values["omega0"] * free[:, None]).ravel()])
+
     def exit_initialization_mode(self):
         try:
             self.model = self._build_model()
@@ -84,68 +90,68 @@ class ShipPendulum(ContractSlave):
             self.refused = f"invalid parameter: {exc}"
             self.log_error(self.refused)
             return
-        self.theta = self.values["theta0"].copy()
-        self.omega = np.where(self.model.free[:, None], self.values["omega0"], 0.0)
+        self.y = self._start_state()
+        self.inputs_changed = True
         self.log_info(f"initialized: locked joints {list(self.model.locked) or 'none'}, "
                       f"relative tolerance {self.rtol:g}, model code from "
                       f"{Path(shippendulum.__file__).parent}, {core_description()}")
-        self._outputs = None
 
-    def on_set(self, var):
-        self._outputs = None
+    def _checked_inputs(self) -> tuple[np.ndarray, np.ndarray]:
+        ship, tau = self.values["ship"], self.values["tau"].ravel()
+        check_finite(ship, SHIP_NAMES)
+        check_finite(tau, TAU_NAMES)
+        return ship, tau
 
     def do_step(self, current_time, step_size):
         if self.model is None:
             self.log_error(self.refused or "do_step called before initialization")
             return False
         try:
-            theta, omega, h = self.model.advance(
-                self.theta, self.omega, self.values["ship"], self.values["tau"], step_size,
-                rtol=self.rtol, h0=self.h or None,
-            )
+            ship, tau = self._checked_inputs()
+            self.y, self.h = self.model.advance_flat(self.y, ship, tau, step_size,
+                                                     rtol=self.rtol, h0=self.h or None)
         except (InputError, SingularityError, IntegrationError) as exc:
             self.log_error(f"step at t = {current_time:.6g} s refused: {exc}")
             return False
         except Exception as exc:  # never let the host crash
             self.log_error(f"step at t = {current_time:.6g} s failed: {type(exc).__name__}: {exc}")
             return False
-        self.theta, self.omega, self.h = theta, omega, h
-        self._outputs = None
+        self.inputs_changed = True  # the state changed: outputs are stale
         return True
 
     # --- outputs -----------------------------------------------------------------------
-    def output_value(self, var):
-        if self.model is None:  # before initialization: start values
-            free = ~self.values["locked"]
-            theta, omega = self.values["theta0"], self.values["omega0"] * free[:, None]
-        else:
-            theta, omega = self.theta, self.omega
-        if var.group == "theta":
-            return float(theta[var.index])
-        if var.group == "omega":
-            return float(omega[var.index])
-        if self._outputs is None:
+    def _state(self) -> np.ndarray:
+        return self.y if self.model is not None else self._start_state()
+
+    def _outputs(self) -> np.ndarray:
+        """The 45 accelerations and loads for the current state and inputs (cached)."""
+        if self.inputs_changed:
+            self.inputs_changed = False
             try:
                 model = self.model or self._build_model()
-                self._outputs = model.evaluate(theta, omega, self.values["ship"],
-                                               self.values["tau"])
+                y = self._state()
+                ship, tau = self._checked_inputs()
+                self.out = model.evaluate_flat(y[:12], y[12:], ship, tau).copy()
             except Exception as exc:  # an undefined output is NaN, never a crash
-                self.log_error(f"{var.name} undefined: {exc}")
-                return float("nan")
-        return float(getattr(self._outputs, var.group)[var.index])
+                self.log_error(f"outputs undefined: {exc}")
+                self.out = np.full(45, np.nan)
+        return self.out
+
+    def output_getter(self, var):
+        j = 3 * var.index[0] + var.index[1] if len(var.index) == 2 else var.index[0]
+        if var.group == "theta":
+            return lambda: float(self._state()[j])
+        if var.group == "omega":
+            return lambda: float(self._state()[12 + j])
+        k = OUT_SLICES[var.group].start + j
+        return lambda: float(self._outputs()[k])
 
     # --- FMU state ---------------------------------------------------------------------
     def internal_state(self):
-        return {"theta": self.theta.tolist(), "omega": self.omega.tolist(), "h": self.h,
-                "rtol": self.rtol, "initialized": self.model is not None}
+        return {"y": self.y.tolist(), "h": self.h, "rtol": self.rtol}
 
     def restore_internal_state(self, state):
-        if not state:
-            return
-        self.theta = np.array(state["theta"])
-        self.omega = np.array(state["omega"])
-        self.h, self.rtol = state["h"], state["rtol"]
-        self._outputs = None
-
-
-__all__ = ["ShipPendulum", "SHIP_SIGNALS"]
+        if state:
+            self.y = np.array(state["y"])
+            self.h, self.rtol = state["h"], state["rtol"]
+            self.inputs_changed = True

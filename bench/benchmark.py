@@ -1,0 +1,180 @@
+"""Speed benchmark: prints figures, each beside a baseline measured in the same run.
+
+Run from the checkout root: ``.venv/bin/python bench/benchmark.py`` (``--quick``
+shortens the long record to 5 minutes).
+
+1. microseconds per evaluation of the dynamics: compiled core vs the numpy path;
+2. microseconds per ``do_step`` of ShipPendulum.fmu at 10 ms, default tolerance,
+   compiled vs numpy core (the numpy FMU in a child process);
+3. wall time and real-time factor of a 40-minute sea-state-5 irregular-sea record,
+   ShipPendulum.fmu driven through fmpy from a recorded array with an ankle PD law
+   in the loop (knee, waist, neck locked), with the numpy core's time extrapolated
+   from 60 s of the same record as the baseline;
+4. peak memory of that run, and resident memory sampled along it (flat or not).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from shippendulum import ShipPendulum
+from shippendulum.build import build_fmu
+from shippendulum.compiled import core_description
+from shippendulum.dynamics import solve_dynamics
+from shippendulum.playback import play_record
+from shippendulum.sea import irregular_sea
+from shippendulum.variables import SHIP_SIGNALS
+
+STEP = 0.01
+
+
+def per_call(fn, n: int) -> float:
+    """Best of 3 timings of n calls, microseconds per call."""
+    best = np.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for _ in range(n):
+            fn()
+        best = min(best, (time.perf_counter() - t0) / n)
+    return best * 1e6
+
+
+def bench_evaluation() -> None:
+    rng = np.random.default_rng(0)
+    theta, omega = rng.normal(0, 0.1, (4, 3)), rng.normal(0, 0.3, (4, 3))
+    tau = rng.normal(0, 5, (4, 3))
+    ship = dict(zip(SHIP_SIGNALS, rng.normal(0, 0.1, 12)))
+    fast, ref = ShipPendulum(core="compiled"), ShipPendulum(core="numpy")
+    c = fast.compiled
+    c.theta[:], c.omega[:], c.tau[:] = theta.ravel(), omega.ravel(), tau.ravel()
+    c.ship[:] = fast.ship_vector(ship)
+    sm = ref.ship_motion(ship)
+    raw = per_call(c.call_evaluate, 100_000)
+    face = per_call(lambda: fast.evaluate(theta, omega, ship, tau), 20_000)
+    np_raw = per_call(lambda: solve_dynamics(ref.body, theta, omega, sm, tau, ref.free), 2_000)
+    np_face = per_call(lambda: ref.evaluate(theta, omega, ship, tau), 2_000)
+    print("1. one evaluation of the dynamics (accelerations and all loads), microseconds")
+    print(f"   compiled, buffers set by the caller: {raw:8.2f}   numpy solve_dynamics(): "
+          f"{np_raw:8.1f}   ({np_raw / raw:.0f}x)")
+    print(f"   ShipPendulum.evaluate() (checks, mapping, result object): compiled {face:6.2f}   "
+          f"numpy {np_face:6.1f}")
+
+
+DOSTEP_CHILD = r"""
+import sys, time, numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+from shippendulum.sea import irregular_sea
+from shippendulum.variables import SHIP_SIGNALS
+fmu, n = sys.argv[1], int(sys.argv[2])
+md = read_model_description(fmu)
+vr = {v.name: v.valueReference for v in md.modelVariables}
+s = FMU2Slave(guid=md.guid, unzipDirectory=extract(fmu), modelIdentifier="ShipPendulum",
+              instanceName="bench")
+s.instantiate(); s.setupExperiment(startTime=0.0); s.enterInitializationMode()
+s.setBoolean([vr[f"{j}.locked"] for j in ("knee", "waist", "neck")], [True] * 3)
+s.exitInitializationMode()
+sig = irregular_sea(sea_state=5, seed=1).signals(np.arange(n + 1) * 0.01)
+ship_vr = [vr[f"ship.{k}"] for k in SHIP_SIGNALS]
+tau_vr = [vr[f"ankle.tau_{a}"] for a in "xyz"]
+ang_vr = [vr[f"ankle.theta_{a}"] for a in "xyz"] + [vr[f"ankle.omega_{a}"] for a in "xyz"]
+kp, kd = np.array([1000.0, 1000.0, 50.0]), np.array([300.0, 300.0, 15.0])
+spent = 0.0
+for i in range(n):
+    s.setReal(ship_vr, list(sig[i]))
+    a = np.array(s.getReal(ang_vr))
+    s.setReal(tau_vr, list(-kp * a[:3] - kd * a[3:]))
+    t0 = time.perf_counter()
+    s.doStep(currentCommunicationPoint=i * 0.01, communicationStepSize=0.01)
+    spent += time.perf_counter() - t0
+print(spent / n * 1e6)
+"""
+
+
+def bench_do_step(fmu: Path) -> None:
+    def child(core: str, n: int) -> float:
+        env = dict(os.environ, SHIPPENDULUM_CORE=core)
+        out = subprocess.run([sys.executable, "-c", DOSTEP_CHILD, str(fmu), str(n)], env=env,
+                             capture_output=True, text=True, check=True)
+        return float(out.stdout.strip().splitlines()[-1])
+
+    fast, slow = child("auto", 6000), child("numpy", 300)
+    print("2. one do_step of ShipPendulum.fmu, 10 ms, default tolerance, sea state 5, "
+          "PSM3D stance, through fmpy, microseconds")
+    print(f"   compiled core {fast:8.1f}   numpy core {slow:8.1f}   ({slow / fast:.0f}x)")
+
+
+def rss_mb() -> float:
+    with open("/proc/self/statm") as fh:
+        return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+def bench_long_record(fmu: Path, minutes: float) -> None:
+    n = int(round(minutes * 60 / STEP))
+    sea = irregular_sea(sea_state=5, seed=1)
+    t0 = time.perf_counter()
+    record = sea.signals(np.arange(n + 1) * STEP)  # the "recorded array"
+    t_record = time.perf_counter() - t0
+    samples = []
+
+    def progress(i, total):
+        samples.append(rss_mb())
+        sys.stderr.write(f"\r   {minutes:g}-minute record: {100 * i / total:5.1f} %")
+        sys.stderr.flush()
+
+    t0 = time.perf_counter()
+    res = play_record(fmu, record, n, STEP, progress=progress)
+    wall = time.perf_counter() - t0
+    sys.stderr.write("\n")
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    # baseline: the numpy core on the first 60 s of the same record, in a child process
+    m = int(round(60 / STEP))
+    code = (
+        "import sys, time, numpy as np\n"
+        "from shippendulum.playback import play_record\n"
+        "from shippendulum.sea import irregular_sea\n"
+        f"rec = irregular_sea(sea_state=5, seed=1).signals(np.arange({m + 1}) * {STEP})\n"
+        "t0 = time.perf_counter()\n"
+        f"play_record(sys.argv[1], rec, {m}, {STEP})\n"
+        "print(time.perf_counter() - t0)\n"
+    )
+    env = dict(os.environ, SHIPPENDULUM_CORE="numpy")
+    out = subprocess.run([sys.executable, "-c", code, str(fmu)], env=env, capture_output=True,
+                         text=True, check=True)
+    base = float(out.stdout.strip().splitlines()[-1]) * (n / m)
+    duration = minutes * 60
+    tilt = np.degrees(np.abs(res.ankle[:, :2]).max())
+    print(f"3. {minutes:g}-minute sea-state-5 record ({n} steps of 10 ms), body FMU through fmpy, "
+          f"ankle PD in the loop")
+    print(f"   wall time {wall:7.2f} s   real-time factor {duration / wall:6.0f}x   "
+          f"(numpy core: {base:7.0f} s, {duration / base:.2f}x, extrapolated from 60 s)")
+    print(f"   (making the record itself: {t_record:.2f} s; largest ankle angle {tilt:.1f} deg, "
+          f"mean deck.F_z {res.loads[:, 2].mean():.1f} N)")
+    q = [samples[len(samples) * f // 10] for f in (1, 5)] + [samples[-1]]
+    print(f"4. peak memory (max RSS) {peak:.0f} MB; resident memory at 10 %, 50 %, 100 % of "
+          f"the run: {q[0]:.0f}, {q[1]:.0f}, {q[2]:.0f} MB")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="5-minute record instead of 40")
+    args = parser.parse_args()
+    print(f"shippendulum benchmark: {core_description()}")
+    bench_evaluation()
+    with tempfile.TemporaryDirectory() as tmp:
+        fmu = build_fmu("ShipPendulum", tmp)
+        bench_do_step(fmu)
+        bench_long_record(fmu, 5.0 if args.quick else 40.0)
+
+
+if __name__ == "__main__":
+    main()
