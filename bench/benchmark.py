@@ -128,13 +128,12 @@ def bench_long_record(fmu: Path, minutes: float) -> None:
 
     def progress(i, total):
         samples.append(rss_mb())
-        sys.stderr.write(f"\r   {minutes:g}-minute record: {100 * i / total:5.1f} %")
-        sys.stderr.flush()
+        if i % max(1, total // 10) == 0:
+            sys.stderr.write(f"   {minutes:g}-minute record: {100 * i / total:3.0f} %\n")
 
     t0 = time.perf_counter()
     res = play_record(fmu, record, n, STEP, progress=progress)
     wall = time.perf_counter() - t0
-    sys.stderr.write("\n")
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     # baseline: the numpy core on the first 60 s of the same record, in a child process
     m = int(round(60 / STEP))
@@ -152,13 +151,13 @@ def bench_long_record(fmu: Path, minutes: float) -> None:
                          text=True, check=True)
     base = float(out.stdout.strip().splitlines()[-1]) * (n / m)
     duration = minutes * 60
-    tilt = np.degrees(np.abs(res.ankle[:, :2]).max())
+    tilt = np.degrees(max(np.abs(res["ankle.theta_x"]).max(), np.abs(res["ankle.theta_y"]).max()))
     print(f"3. {minutes:g}-minute sea-state-5 record ({n} steps of 10 ms), body FMU through fmpy, "
           f"ankle PD in the loop")
     print(f"   wall time {wall:7.2f} s   real-time factor {duration / wall:6.0f}x   "
           f"(numpy core: {base:7.0f} s, {duration / base:.2f}x, extrapolated from 60 s)")
     print(f"   (making the record itself: {t_record:.2f} s; largest ankle angle {tilt:.1f} deg, "
-          f"mean deck.F_z {res.loads[:, 2].mean():.1f} N)")
+          f"mean deck.F_z {res['deck.F_z'].mean():.1f} N)")
     q = [samples[len(samples) * f // 10] for f in (1, 5)] + [samples[-1]]
     print(f"4. peak memory (max RSS) {peak:.0f} MB; resident memory at 10 %, 50 %, 100 % of "
           f"the run: {q[0]:.0f}, {q[1]:.0f}, {q[2]:.0f} MB")

@@ -35,15 +35,15 @@ def run_demo(out: str | Path = "out/demo", stop_time: float = 20.0, step: float 
           f" pitch {np.degrees(PITCH[0]):.0f} deg / {PITCH[1]:g} s, heave {HEAVE[0]:g} m / "
           f"{HEAVE[1]:g} s; knee, waist, neck locked; ankle PD")
     res = play_record(fmu, motion.signals(np.arange(n + 1) * step), n, step)
-    data = np.column_stack([res.time, res.ankle, res.loads])
     header = ["time", "ankle.theta_x", "ankle.theta_y", "ankle.theta_z", *LOAD_NAMES]
+    data = np.column_stack([res[h] for h in header])
     with open(out / "demo.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(header)
         w.writerows(data.tolist())
     print(f"{'load':>10} {'min':>10} {'max':>10} {'mean':>10}  unit")
-    for k, name in enumerate(LOAD_NAMES):
-        col = res.loads[:, k]
+    for name in LOAD_NAMES:
+        col = res[name]
         unit = "N" if ".F" in name else "N m"
         print(f"{name:>10} {col.min():10.2f} {col.max():10.2f} {col.mean():10.2f}  {unit}")
     _plot(data, out / "deck_loads.png")

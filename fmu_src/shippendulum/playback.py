@@ -1,22 +1,22 @@
-"""Drive the ShipPendulum FMU through fmpy from a ship-motion record, ankle PD in the loop.
+"""Drive the ShipPendulum FMU through fmpy from a ship-motion record, joint PD in the loop.
 
-A small fixed-step master for the demo and the benchmark (the full
-co-simulation master with controller FMUs lives in ``scenarios/``): at every
-communication point it sets the twelve ship signals from the record, computes
-the ankle moments of a PD law from the current ankle angles and rates, reads
-the deck loads, and steps.
+A small fixed-step master for the demo, the validation and the benchmark
+(scenarios with controller FMUs use the co-simulation master): at every
+communication point t_k it sets the twelve ship signals of record row k,
+computes joint moments of a PD law from the current joint angles and rates,
+records the requested outputs (which then reflect those inputs: the loads are
+direct feedthrough), and steps.  Inputs and moments are held over the step.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
 
 from .ports import RealPort
-from .variables import JOINTS, SHIP_SIGNALS
+from .variables import BY_NAME, JOINTS, SHIP_SIGNALS
 
 #: ankle PD gains per axis x, y, z: N m/rad and N m s/rad.  With knee, waist and neck
 #: locked the default body is one rigid body whose gravity stiffness about the ankle
@@ -27,15 +27,14 @@ ANKLE_KP = np.array([1000.0, 1000.0, 50.0])
 ANKLE_KD = np.array([300.0, 300.0, 15.0])
 PSM3D_LOCKS = ("knee", "waist", "neck")
 LOAD_NAMES = [f"deck.{q}_{a}" for q in "FM" for a in "xyz"]
+STATE_NAMES = [f"{j}.{q}_{a}" for j in JOINTS for q in ("theta", "omega") for a in "xyz"]
 
 
-@dataclass
-class PlaybackResult:
-    """Time (n,), ankle angles (n, 3) rad, deck loads (n, 6) N and N m, S components."""
-
-    time: np.ndarray
-    ankle: np.ndarray
-    loads: np.ndarray
+def ankle_gains(kp=ANKLE_KP, kd=ANKLE_KD) -> tuple[np.ndarray, np.ndarray]:
+    """(4, 3) gain arrays with the given ankle gains and zeros elsewhere."""
+    KP, KD = np.zeros((4, 3)), np.zeros((4, 3))
+    KP[0], KD[0] = kp, kd
+    return KP, KD
 
 
 def play_record(
@@ -43,63 +42,82 @@ def play_record(
     signals: Callable[[int], np.ndarray] | np.ndarray,
     n_steps: int,
     step: float = 0.01,
-    locked=PSM3D_LOCKS,
-    kp: np.ndarray = ANKLE_KP,
-    kd: np.ndarray = ANKLE_KD,
+    locked: Sequence[str] = PSM3D_LOCKS,
+    kp: np.ndarray | None = None,
+    kd: np.ndarray | None = None,
+    outputs: Sequence[str] = ("ankle.theta_x", "ankle.theta_y", "ankle.theta_z", *LOAD_NAMES),
+    parameters: dict | None = None,
     tolerance: float | None = None,
     progress: Callable[[int, int], None] | None = None,
-) -> PlaybackResult:
-    """Run ``n_steps`` communication steps of ``step`` s.
+) -> dict[str, np.ndarray]:
+    """Run ``n_steps`` communication steps of ``step`` s; return the recorded outputs.
 
     Parameters
     ----------
     fmu : path of ShipPendulum.fmu
     signals : (n_steps + 1, 12) array of the ship inputs at each communication
-        point, or a function of the step index returning one row (for records
-        too long to hold).
+        point, or a function of the step index returning one row.
     locked : joints locked (default: the PSM3D stance)
-    kp, kd : ankle PD gains per axis
+    kp, kd : (4, 3) PD gains per joint and axis, N m/rad and N m s/rad:
+        ``tau = -kp * theta - kd * omega`` (Bryant angles, relative rates in
+        child components).  Default: :func:`ankle_gains`.
+    outputs : FMU output names to record at each communication point
+    parameters : further FMU parameter values (name -> value)
     tolerance : relative tolerance for the FMU (None: its default)
     progress : called as ``progress(i, n_steps)`` every 1 % of the run
+
+    Returns
+    -------
+    dict with ``"time"`` (n_steps + 1,) and one (n_steps + 1,) array per output.
     """
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
 
-    md = read_model_description(fmu)
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    unzip = extract(fmu)
-    slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier="ShipPendulum",
-                      instanceName="playback")
-    slave.instantiate()
-    slave.setupExperiment(startTime=0.0, tolerance=tolerance)
-    slave.enterInitializationMode()
-    if locked:
-        slave.setBoolean([vr[f"{j}.locked"] for j in locked], [True] * len(locked))
-    slave.exitInitializationMode()
     unknown = set(locked) - set(JOINTS)
     if unknown:
-        raise ValueError(f"unknown joints {sorted(unknown)}")
+        raise ValueError(f"unknown joints {sorted(unknown)} in locked")
+    bad = [o for o in outputs if o not in BY_NAME or BY_NAME[o].kind != "output"]
+    if bad:
+        raise ValueError(f"not outputs of ShipPendulum: {bad}")
+    if kp is None or kd is None:
+        kp, kd = ankle_gains()
+    kp, kd = np.asarray(kp, float).reshape(12), np.asarray(kd, float).reshape(12)
 
-    row = signals if callable(signals) else (lambda i: signals[i])
-    ship = RealPort(slave, [vr[f"ship.{s}"] for s in SHIP_SIGNALS])
-    tau = RealPort(slave, [vr[f"ankle.tau_{a}"] for a in "xyz"])
-    state = RealPort(slave, [vr[f"ankle.{q}_{a}"] for q in ("theta", "omega") for a in "xyz"])
-    deck = RealPort(slave, [vr[n] for n in LOAD_NAMES])
-    time = np.arange(n_steps + 1) * step
-    ankle = np.empty((n_steps + 1, 3))
-    loads = np.empty((n_steps + 1, 6))
-    every = max(1, n_steps // 100)
+    md = read_model_description(fmu)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(fmu), modelIdentifier="ShipPendulum",
+                      instanceName="playback")
+    slave.instantiate()
     try:
+        slave.setupExperiment(startTime=0.0, tolerance=tolerance)
+        slave.enterInitializationMode()
+        if locked:
+            slave.setBoolean([vr[f"{j}.locked"] for j in locked], [True] * len(locked))
+        for name, value in (parameters or {}).items():
+            if BY_NAME[name].type == "Boolean":
+                slave.setBoolean([vr[name]], [bool(value)])
+            else:
+                slave.setReal([vr[name]], [float(value)])
+        slave.exitInitializationMode()
+
+        row = signals if callable(signals) else (lambda i: signals[i])
+        ship = RealPort(slave, [vr[f"ship.{s}"] for s in SHIP_SIGNALS])
+        tau = RealPort(slave, [vr[f"{j}.tau_{a}"] for j in JOINTS for a in "xyz"])
+        state = RealPort(slave, [vr[n] for n in STATE_NAMES])
+        record = RealPort(slave, [vr[n] for n in outputs])
+        time = np.arange(n_steps + 1) * step
+        data = np.full((n_steps + 1, len(outputs)), np.nan)  # touched now: memory stays flat
+        every = max(1, n_steps // 100)
         for i in range(n_steps + 1):
             ship.set(row(i))
-            s = state.get()
-            tau.set(-kp * s[:3] - kd * s[3:])
-            ankle[i], loads[i] = s[:3], deck.get()
+            s = state.get().reshape(4, 6)
+            tau.set(-kp * s[:, :3].ravel() - kd * s[:, 3:].ravel())
+            data[i] = record.get()
             if i < n_steps:
                 slave.doStep(currentCommunicationPoint=time[i], communicationStepSize=step)
             if progress and i % every == 0:
                 progress(i, n_steps)
-    finally:
         slave.terminate()
+    finally:
         slave.freeInstance()
-    return PlaybackResult(time, ankle, loads)
+    return {"time": time} | {name: data[:, k] for k, name in enumerate(outputs)}
