@@ -75,3 +75,21 @@ def test_skew_is_cross_product():
 def test_singularity_detected_near_90_degrees():
     assert near_singularity(np.array([0.0, np.radians(89.99), 0.0]))
     assert not near_singularity(np.array([0.0, np.radians(89.0), 0.0]))
+
+
+def test_bryant_from_matrix_inverts_bryant_matrix():
+    from shippendulum.rotations import bryant_from_matrix
+
+    a = np.random.default_rng(3).uniform([-3, -1.5, -3], [3, 1.5, 3], (50, 3))
+    np.testing.assert_allclose(bryant_from_matrix(bryant_matrix(a)), a, atol=1e-12)
+
+
+def test_marine_zyx_differs_from_bryant_but_converts_exactly():
+    from shippendulum.rotations import bryant_from_matrix, marine_zyx_matrix
+
+    roll, pitch, yaw = 0.2, -0.1, 0.5
+    R = marine_zyx_matrix(roll, pitch, yaw)
+    np.testing.assert_allclose(R, _rz(yaw) @ _ry(pitch) @ _rx(roll), atol=1e-15)
+    b = bryant_from_matrix(R)
+    assert not np.allclose(b, [roll, pitch, yaw], atol=1e-3)  # the sequences differ...
+    np.testing.assert_allclose(bryant_matrix(b), R, atol=1e-14)  # ...for the same attitude

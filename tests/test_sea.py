@@ -63,3 +63,16 @@ def test_bad_sea_arguments_are_named():
     with pytest.raises(ValueError, match="hs"):
         irregular_sea(hs=-1.0, tp=8.0)
     assert set(SEA_STATES) == {3, 4, 5, 6, 7}
+
+
+def test_specific_force_reads_plus_g_at_rest_and_round_trips():
+    from shippendulum.sea import remove_gravity, specific_force
+
+    rest = np.zeros((1, 12))
+    np.testing.assert_allclose(specific_force(rest)[0, 9:12], [0, 0, 9.80665])
+    s = irregular_sea(sea_state=4).signals(np.linspace(0, 30, 31))
+    np.testing.assert_allclose(remove_gravity(specific_force(s)), s, atol=1e-12)
+    tilted = np.zeros((1, 12))
+    tilted[0, 0] = 0.1  # rolled: gravity has a component along -Y_S... sensor reads +g sin
+    f = specific_force(tilted)[0, 9:12]
+    np.testing.assert_allclose(f, [0, 9.80665 * np.sin(0.1), 9.80665 * np.cos(0.1)], atol=1e-12)

@@ -9,7 +9,8 @@ from pathlib import Path
 PACKAGE_DIR = Path(__file__).resolve().parent
 FMU_SOURCES = PACKAGE_DIR / "fmus"
 #: FMU name -> wrapper script (one folder per FMU)
-FMUS = {"ShipPendulum": FMU_SOURCES / "ShipPendulum" / "ShipPendulum.py"}
+FMUS = {name: FMU_SOURCES / name / f"{name}.py"
+        for name in ("ShipPendulum", "ShipMotion", "PDController", "StateFeedback")}
 
 
 def build_fmu(name: str, dest: Path | str = "build") -> Path:
@@ -31,9 +32,11 @@ def build_fmu(name: str, dest: Path | str = "build") -> Path:
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="shippendulum_build_") as tmp:
-        # a clean copy of the package: no caches, no FMU wrapper sources
+        # a clean copy of the package: no caches, no FMU wrapper or C sources, no
+        # comparison models (the validation runs outside the FMU)
         pkg = Path(tmp) / "shippendulum"
-        shutil.copytree(PACKAGE_DIR, pkg, ignore=shutil.ignore_patterns("__pycache__", "fmus"))
+        shutil.copytree(PACKAGE_DIR, pkg, ignore=shutil.ignore_patterns(
+            "__pycache__", "fmus", "ccore", "validation", "*.egg-info"))
         return Path(
             FmuBuilder.build_FMU(
                 FMUS[name],

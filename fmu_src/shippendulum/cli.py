@@ -1,4 +1,4 @@
-"""The ``shippendulum`` command: ``build`` the FMUs, run the rolling-deck ``demo``, ``readme``."""
+"""The ``shippendulum`` command: ``build``, ``demo``, ``validate``, ``readme``."""
 
 from __future__ import annotations
 
@@ -15,6 +15,11 @@ def main(argv: list[str] | None = None) -> int:
     p_demo.add_argument("--out", default="out/demo", help="folder for the CSV and plot")
     p_demo.add_argument("--stop", type=float, default=20.0, help="simulated time, s")
     p_demo.add_argument("--fmu-dir", default="build", help="where the FMU is built")
+    p_val = sub.add_parser("validate", help="rerun the paper's validation, write a report")
+    p_val.add_argument("--out", default="out/validation", help="report folder")
+    p_val.add_argument("--quick", action="store_true", help="short records (minutes, not hours)")
+    p_val.add_argument("--only", default=None, help="run only cases whose name contains this")
+    p_val.add_argument("--fmu-dir", default="build", help="where the FMU is built")
     p_readme = sub.add_parser("readme", help="rewrite the README's FMU interface table")
     p_readme.add_argument("--path", default="README.md")
     args = parser.parse_args(argv)
@@ -29,6 +34,11 @@ def main(argv: list[str] | None = None) -> int:
         from .demo import run_demo
 
         run_demo(out=args.out, stop_time=args.stop, fmu_dir=args.fmu_dir)
+        return 0
+    if args.command == "validate":
+        from .validate import run_validation
+
+        run_validation(args.out, quick=args.quick, fmu_dir=args.fmu_dir, only=args.only)
         return 0
     if args.command == "readme":
         from .readme import update_readme

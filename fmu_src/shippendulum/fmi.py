@@ -26,7 +26,7 @@ from __future__ import annotations
 from xml.etree.ElementTree import Element, SubElement
 
 import numpy as np
-from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
 
 from .variables import UNITS, Variable
@@ -61,8 +61,8 @@ class ContractSlave(Fmi2Slave):
                           setter=self._setter(var))
             else:
                 kw.update(causality=Fmi2Causality.output, variability=Fmi2Variability.continuous)
-            cls = Real if var.type == "Real" else Boolean
-            self.register_variable(cls(var.name, **kw), nested=False)
+            cls = {"Real": Real, "Boolean": Boolean, "Integer": Integer, "String": String}
+            self.register_variable(cls[var.type](var.name, **kw), nested=False)
         # flat tables for the fast get_real / set_real below
         self._real_getters = {vr: v.getter for vr, v in self.vars.items() if isinstance(v, Real)}
         self._real_setters = {vr: v.setter for vr, v in self.vars.items()
@@ -72,12 +72,19 @@ class ContractSlave(Fmi2Slave):
         if var.kind == "output":
             return self.output_getter(var)
         arr, idx = self.values[var.group], var.index
-        if var.type == "Boolean":
-            return lambda: bool(arr[idx])
-        return lambda: float(arr[idx])
+        convert = {"Real": float, "Boolean": bool, "Integer": int, "String": str}[var.type]
+        if var.type == "String":  # strings live in a one-element list
+            return lambda: arr[0]
+        return lambda: convert(arr[idx])
 
     def _setter(self, var: Variable):
         arr, idx = self.values[var.group], var.index
+        if var.type == "String":
+            def set_string(value):
+                arr[0] = str(value)
+                self.inputs_changed = True
+
+            return set_string
         if len(idx) == 3 and idx[1] != idx[2]:  # an off-diagonal element of a symmetric tensor
             mirror = (idx[0], idx[2], idx[1])
 

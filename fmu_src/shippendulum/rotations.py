@@ -122,3 +122,28 @@ def angular_velocity_from_rates(
         axis=-1,
     )
     return omega, omegadot
+
+
+def bryant_from_matrix(R: np.ndarray) -> np.ndarray:
+    """Bryant angles ``(x, y, z)`` of a rotation matrix (inverse of :func:`bryant_matrix`).
+
+    ``y`` is taken in [-90, 90] deg.  Works on (..., 3, 3) arrays.
+    """
+    R = np.asarray(R, dtype=float)
+    y = np.arcsin(np.clip(R[..., 0, 2], -1.0, 1.0))
+    x = np.arctan2(-R[..., 1, 2], R[..., 2, 2])
+    z = np.arctan2(-R[..., 0, 1], R[..., 0, 0])
+    return np.stack([x, y, z], axis=-1)
+
+
+def marine_zyx_matrix(roll: np.ndarray, pitch: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+    """Rotation of the marine (yaw-pitch-roll, ZYX) sequence: ``Rz(yaw) Ry(pitch) Rx(roll)``.
+
+    The convention of most motion sensors (and not the contract's): convert with
+    ``bryant_from_matrix(marine_zyx_matrix(roll, pitch, yaw))``.  Arrays broadcast.
+    """
+    zero = np.zeros_like(np.asarray(roll, dtype=float))
+    rx = bryant_matrix(np.stack([roll, zero, zero], axis=-1))
+    ry = bryant_matrix(np.stack([zero, pitch, zero], axis=-1))
+    rz = bryant_matrix(np.stack([zero, zero, yaw], axis=-1))
+    return rz @ ry @ rx

@@ -206,3 +206,41 @@ def regular_motion(
     omega = np.array([2 * np.pi / p for _, p in comps])
     amplitude = np.diag([a for a, _ in comps])
     return SinusoidMotion(omega, amplitude, np.zeros((6, 6)), np.asarray(deck_offset, float))
+
+
+def frigate_motion(deck_offset=(0.0, 0.0, 8.0)) -> SinusoidMotion:
+    """A simulated frigate motion: a few sinusoids per DOF, periods and amplitudes typical of
+    a frigate in a moderate sea (roll 4 deg at 9 s and 2 deg at 12 s, pitch 1.5 deg at 6 s,
+    yaw 0.8 deg at 15 s, surge 0.3 m at 8 s, sway 0.6 m at 9 s, heave 1 m at 7 s), with
+    fixed phases.  The validation's "simulated ship motion"."""
+    d = np.radians
+    comps = [  # (dof, amplitude, period s, phase rad)
+        (0, d(4.0), 9.0, 0.0), (0, d(2.0), 12.0, 1.1), (1, d(1.5), 6.0, 0.4),
+        (1, d(0.7), 8.0, 2.0), (2, d(0.8), 15.0, 0.7), (3, 0.3, 8.0, 1.5),
+        (4, 0.6, 9.0, 0.2), (5, 1.0, 7.0, 0.9), (5, 0.4, 5.0, 2.4),
+    ]
+    n = len(comps)
+    amplitude, phase = np.zeros((6, n)), np.zeros((6, n))
+    omega = np.empty(n)
+    for i, (dof, amp, period, ph) in enumerate(comps):
+        amplitude[dof, i], phase[dof, i], omega[i] = amp, ph, 2 * np.pi / period
+    return SinusoidMotion(omega, amplitude, phase, np.asarray(deck_offset, dtype=float))
+
+
+def specific_force(signals: np.ndarray, g: float = G) -> np.ndarray:
+    """Ship signals in an inertial sensor's form: accelerations become specific force.
+
+    ``f = a - g_vec`` in S components (``+g`` on Z for a ship at rest on a flat sea),
+    the form of ``ship.accel_includes_gravity = true``.
+    """
+    out = np.array(signals, dtype=float, copy=True)
+    R = bryant_matrix(out[:, :3])
+    out[:, 9:12] += g * R[:, 2, :]  # -(R^T (0, 0, -g)) = g * (third row of R)
+    return out
+
+
+def remove_gravity(signals: np.ndarray, g: float = G) -> np.ndarray:
+    """Inverse of :func:`specific_force`: inertial accelerations, gravity excluded."""
+    out = np.array(signals, dtype=float, copy=True)
+    out[:, 9:12] -= g * bryant_matrix(out[:, :3])[:, 2, :]
+    return out

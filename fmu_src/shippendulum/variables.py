@@ -44,6 +44,10 @@ UNITS = {
     "kg.m2": {"kg": 1, "m": 2},
     "N": {"kg": 1, "m": 1, "s": -2},
     "N.m": {"kg": 1, "m": 2, "s": -2},
+    "s": {"s": 1},
+    "m/s": {"m": 1, "s": -1},
+    "N.m/rad": {"kg": 1, "m": 2, "s": -2, "rad": -1},
+    "N.m.s/rad": {"kg": 1, "m": 2, "s": -1, "rad": -1},
 }
 
 
@@ -52,8 +56,9 @@ class Variable:
     """One FMU variable of the contract.
 
     ``kind`` is ``"input"``, ``"output"`` or ``"parameter"``; ``type`` is
-    ``"Real"`` or ``"Boolean"``; ``group`` and ``index`` say where the value
-    lives in the model (e.g. group ``"tau"``, index ``(joint, axis)``).
+    ``"Real"``, ``"Integer"``, ``"Boolean"`` or ``"String"``; ``group`` and
+    ``index`` say where the value lives in the model (e.g. group ``"tau"``,
+    index ``(joint, axis)``).
     """
 
     name: str
@@ -156,6 +161,94 @@ VARIABLES: tuple[Variable, ...] = tuple(_vars())
 BY_NAME = {var.name: var for var in VARIABLES}
 
 
+def _ship_outputs() -> list[Variable]:
+    """The twelve ship signals as outputs (a ship-motion source's side of the connection)."""
+    return [Variable(v.name, "output", "Real", v.unit, v.description, "ship", v.index)
+            for v in VARIABLES if v.group == "ship"]
+
+
+def _ship_motion_vars() -> list[Variable]:
+    p = "parameter"
+    return [
+        Variable("recording", p, "String", None, "Path of a ship-motion recording (CSV, format "
+                 "in shippendulum.recording); empty: a synthetic irregular sea", "recording",
+                 (), ""),
+        Variable("sea_state", p, "Integer", None, "Sea state 3-7 (NATO STANAG 4194 Hs and Tp); "
+                 "0: use hs and tp", "sea_state", (), 5),
+        Variable("hs", p, "Real", "m", "Significant wave height (when sea_state = 0)", "hs",
+                 (), 3.25),
+        Variable("tp", p, "Real", "s", "Spectral peak period (when sea_state = 0)", "tp", (), 9.7),
+        Variable("gamma", p, "Real", None, "JONSWAP peak enhancement (1: Pierson-Moskowitz)",
+                 "gamma", (), 3.3),
+        Variable("heading", p, "Real", "rad", "Wave heading relative to the bow (pi: head seas)",
+                 "heading", (), 2.35619449),
+        Variable("speed", p, "Real", "m/s", "Ship speed", "speed", (), 5.0),
+        Variable("seed", p, "Integer", None, "Random seed of the wave phases", "seed", (), 0),
+        Variable("components", p, "Integer", None, "Number of wave components", "components",
+                 (), 120),
+        *[Variable(f"deck_{a}", p, "Real", "m", f"Ankle point from the ship's centre of motion, "
+                   f"{a} in S", "deck", (i,), (0.0, 0.0, 8.0)[i]) for i, a in enumerate(AXES)],
+        *_ship_outputs(),
+    ]
+
+
+def _joint_io() -> list[Variable]:
+    """Joint angles and rates in, joint moments out (a joint controller's side)."""
+    v = [Variable(var.name, "input", "Real", var.unit, var.description, var.group, var.index, 0.0)
+         for var in VARIABLES if var.group in ("theta", "omega")]
+    v += [Variable(var.name, "output", "Real", var.unit, var.description, "tau", var.index,
+                   feedthrough=True) for var in VARIABLES if var.group == "tau"]
+    return v
+
+
+def _pd_vars() -> list[Variable]:
+    p, v = "parameter", []
+    for j, joint in enumerate(JOINTS):
+        for a, ax in enumerate(AXES):
+            v += [
+                Variable(f"{joint}.kp_{ax}", p, "Real", "N.m/rad", f"Proportional gain, {joint} "
+                         f"{ax}", "kp", (j, a), 0.0),
+                Variable(f"{joint}.kd_{ax}", p, "Real", "N.m.s/rad", f"Derivative gain, {joint} "
+                         f"{ax}", "kd", (j, a), 0.0),
+                Variable(f"{joint}.theta_ref_{ax}", p, "Real", "rad", f"Set point of {joint}."
+                         f"theta_{ax}", "theta_ref", (j, a), 0.0),
+                Variable(f"{joint}.tau_max_{ax}", p, "Real", "N.m", f"Saturation of {joint}."
+                         f"tau_{ax} (|tau| <= tau_max)", "tau_max", (j, a), 1.0e4),
+            ]
+    v.append(Variable("delay", p, "Real", "s", "Neural loop delay: the moments act on the "
+                      "angles and rates of this long ago (0: none)", "delay", (), 0.0))
+    return v + _joint_io()
+
+
+def _state_feedback_vars() -> list[Variable]:
+    p, v = "parameter", []
+    states = [f"{j}.{q}_{a}" for q in ("theta", "omega") for j in JOINTS for a in AXES]
+    for r in range(12):
+        out = f"{JOINTS[r // 3]}.tau_{AXES[r % 3]}"
+        for c in range(24):
+            unit = "N.m/rad" if c < 12 else "N.m.s/rad"
+            v.append(Variable(f"K_{r + 1}_{c + 1}", p, "Real", unit,
+                              f"Gain from {states[c]} to {out}", "K", (r, c), 0.0))
+    for j, joint in enumerate(JOINTS):
+        for a, ax in enumerate(AXES):
+            v.append(Variable(f"{joint}.theta_ref_{ax}", p, "Real", "rad",
+                              f"Set point of {joint}.theta_{ax}", "theta_ref", (j, a), 0.0))
+            v.append(Variable(f"{joint}.tau_max_{ax}", p, "Real", "N.m",
+                              f"Saturation of {joint}.tau_{ax}", "tau_max", (j, a), 1.0e4))
+    v.append(Variable("delay", p, "Real", "s", "Loop delay (0: none)", "delay", (), 0.0))
+    return v + _joint_io()
+
+
+#: the ShipMotion FMU: a synthetic sea or a recording, the twelve ship signals out
+SHIP_MOTION_VARIABLES: tuple[Variable, ...] = tuple(_ship_motion_vars())
+#: the PDController FMU: per joint and axis PD, delay, saturation
+PD_VARIABLES: tuple[Variable, ...] = tuple(_pd_vars())
+#: the StateFeedback FMU: tau = -K (x - x_ref), x = [theta (12), omega (12)] (e.g. LQR)
+STATE_FEEDBACK_VARIABLES: tuple[Variable, ...] = tuple(_state_feedback_vars())
+#: state order of the StateFeedback gain matrix columns (and of linearize())
+STATE_ORDER = tuple(f"{j}.{q}_{a}" for q in ("theta", "omega") for j in JOINTS for a in AXES)
+
+
 def parameter_name(group: str, index: tuple) -> str:
     """FMU name of the parameter stored at ``group[index]`` (for error messages)."""
     for var in VARIABLES:
@@ -164,10 +257,24 @@ def parameter_name(group: str, index: tuple) -> str:
     raise KeyError((group, index))
 
 
-def interface_table() -> str:
-    """The FMU interface as a Markdown table (written into the README)."""
+def interface_table(variables: tuple[Variable, ...] = VARIABLES) -> str:
+    """An FMU interface as a Markdown table (written into the README)."""
     rows = ["| name | causality | type | unit | description |", "|---|---|---|---|---|"]
-    for var in VARIABLES:
+    for var in variables:
         rows.append(f"| `{var.name}` | {var.kind} | {var.type} | {var.unit or ''} | "
                     f"{var.description} |")
     return "\n".join(rows)
+
+
+def signal_name(name: str) -> str:
+    """The python-control signal name of FMU variable ``name`` ('.' is not allowed there).
+
+    ``ankle.theta_x`` -> ``ankle_theta_x``; :func:`variable_name` inverts it.
+    """
+    return name.replace(".", "_")
+
+
+def variable_name(signal: str) -> str:
+    """The FMU variable of a python-control signal name (the first '_' was the '.')."""
+    head, _, tail = signal.partition("_")
+    return f"{head}.{tail}" if tail else signal

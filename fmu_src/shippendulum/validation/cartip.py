@@ -1,0 +1,613 @@
+r"""Independent planar cart / four-link inverted pendulum models (CARTIP comparison).
+
+Reference models for section 5.4 of Bourgeois & Langlois (the multi-link validation against a
+2D cart-inverted-pendulum model, eq. 30 ``M qdd + C qd + K q = 0``).  They are written from
+scratch with numpy/scipy only and share no code with the spatial model they validate.
+
+System
+------
+A planar chain of four rigid links (0 shank, 1 thigh, 2 trunk, 3 head) stands on a cart (the
+ship deck) that translates along the world x axis with prescribed acceleration ``a(t)`` (surge,
+m/s^2).  Gravity ``g`` acts along -z.  Motion is in the sagittal x-z plane.
+
+Frames and signs
+----------------
+World frame: x forward, y left, z up (right handed).  Every rotation is about +y; a positive
+rotation turns the +z axis towards +x, i.e. **a positive angle leans the link forward**.  The
+planar rotation of a link-frame vector ``(u, w)`` (components along the link's own x and z axes)
+into the world (x, z) components is::
+
+    R(phi) (u, w) = (u cos(phi) + w sin(phi),  -u sin(phi) + w cos(phi))
+
+Generalized coordinates ``q_j`` (rad) are the *relative* joint angles: ``q_0`` ankle (shank
+relative to the deck), ``q_1`` knee (thigh relative to shank), ``q_2`` waist (trunk relative to
+thigh), ``q_3`` neck (head relative to trunk).  Absolute link angles are ``phi = L q`` with ``L``
+the lower-triangular matrix of ones (``phi_j = q_0 + ... + q_j``).
+
+Link ``j``: mass ``m_j`` (kg); centre of mass at ``s_j = (cx_j, c_j)`` (m) in its own frame from
+its proximal joint; distal joint at ``d_j = (lx_j, l_j)`` (m); moment of inertia about the CoM
+about y ``J_j`` (kg m^2).  With ``cx = lx = 0`` the upright posture ``q = 0`` is the equilibrium
+with zero input; with x offsets gravity exerts a static load at ``q = 0`` (see ``f0`` below).
+
+Joint moments ``tau_j`` (N m, about +y) act from the parent on the child at joint ``j`` (child
+feels ``+tau_j``, parent ``-tau_j``; the deck is the parent of joint 0).  Their virtual work is
+``sum_j tau_j (dphi_j - dphi_{j-1}) = sum_j tau_j dq_j``, so ``tau`` is exactly the generalized
+force conjugate to ``q``.  The PD law is ``tau_j = -kp_j q_j - kd_j qd_j``.
+
+Zero-order hold
+---------------
+Control and input are sampled at ``t_k = k h``: ``tau_k = -kp q(t_k) - kd qd(t_k)`` and
+``a_k = a[k]`` are held constant over ``[t_k, t_k + h)``.  All simulators return the state at
+``t_k`` for ``k = 0 .. n-1`` (``n = len(a)``) together with the ``tau_k`` applied from ``t_k``.
+
+Derivation (Lagrange)
+---------------------
+Let ``v_{n,i}`` be the link-``i`` frame vector that link ``i`` contributes to the position of
+the CoM of link ``n``: ``v_{n,i} = d_i`` for ``i < n``, ``v_{n,n} = s_n``, zero for ``i > n``.
+With the cart displacement ``X(t)`` (``Xdd = a``) the CoM of link ``n`` is::
+
+    r_n = (X, 0) + sum_i R(phi_i) v_{n,i}
+
+``dR/dphi v = R(phi) S v`` with ``S (u, w) = (w, -u)`` (2D rotations commute), hence::
+
+    dr_n/dt = (Xd, 0) + sum_i R(phi_i) S v_{n,i} phid_i
+
+Kinetic and potential energies::
+
+    T = 1/2 sum_n [ m_n |dr_n/dt|^2 + J_n phid_n^2 ]
+    V = g sum_n m_n z_n = g sum_i ( Pz_i cos(phi_i) - Px_i sin(phi_i) )
+
+with the constant link moments (kg m)::
+
+    Pz_i = sum_{n>=i} m_n v_{n,i,z} = m_i c_i  + l_i  sum_{n>i} m_n
+    Px_i = sum_{n>=i} m_n v_{n,i,x} = m_i cx_i + lx_i sum_{n>i} m_n
+
+Using ``(R(a) S u).(R(b) S w) = u^T R(b - a) w`` and
+``u^T R(t) w = cos(t) (u.w) + sin(t) (u_x w_z - u_z w_x)`` define the constant matrices::
+
+    A_ik = sum_n m_n v_{n,i} . v_{n,k}                          (symmetric)
+    B_ik = sum_n m_n (v_{n,i,x} v_{n,k,z} - v_{n,i,z} v_{n,k,x})  (antisymmetric)
+
+and ``D_ik = phi_k - phi_i``.  The terms of ``T`` free of ``Xd`` give the absolute-angle mass
+matrix ``Mphi(phi) = A o cos(D) + B o sin(D) + diag(J)`` (``o``: elementwise product).  The
+Lagrange equations in ``phi`` (the ``Xd^2`` term is irrelevant, the ``Xd phid`` cross term
+yields the cart forcing) are::
+
+    Mphi phidd + h(phi, phid) + gr(phi) + a e(phi) = Qphi
+
+    h_i  = -sum_k ( A_ik sin(D_ik) - B_ik cos(D_ik) ) phid_k^2     (centrifugal)
+    gr_i = dV/dphi_i = -g ( Pz_i sin(phi_i) + Px_i cos(phi_i) )     (gravity)
+    e_i  = Pz_i cos(phi_i) - Px_i sin(phi_i)                        (cart inertia)
+
+(no Coriolis ``phid_i phid_k`` products appear in absolute angles for a planar chain).  The
+generalized force satisfies ``L^T Qphi = tau``.  Mapping to relative angles (``phi = L q``,
+premultiplying by ``L^T``) gives the nonlinear model integrated by ``simulate_nonlinear``::
+
+    L^T Mphi L qdd + L^T (h + gr + a e) = tau
+
+Linearization about ``q = 0`` (``a`` treated as first order, products ``a q`` dropped)::
+
+    M qdd + K q = -b a + tau + f0
+
+    M  = L^T (A + diag(J)) L          mass matrix at q = 0 (kg m^2, positive definite)
+    K  = -g L^T diag(Pz) L            gravity stiffness (N m/rad, negative definite)
+    b  = L^T Pz                       coupling to cart acceleration (kg m, positive)
+    f0 = g L^T Px                     static gravity load at q = 0 (N m; zero if cx = lx = 0)
+
+Element-wise ``K_jk = -g sum_{i >= max(j, k)} Pz_i``; the diagonal ``-K_jj`` is the gravity
+stiffness of everything above joint ``j`` (sum over links ``i >= j`` of ``m_i g`` times the
+height of the CoM of link ``i`` above joint ``j``) and ``b_j`` is the first moment of mass of
+everything above joint ``j`` about that joint.  Sign of ``b``: a forward cart acceleration
+(``a > 0``) pushes the body backwards (``qdd < 0``).  With the PD law folded in this is the
+paper's CARTIP form ``M qdd + C qd + K' q = -b a`` with ``C = diag(kd)``, ``K' = K + diag(kp)``.
+The linearization is verified against finite differences of the nonlinear equations by
+:func:`linearize_numerically`.
+
+Without x offsets the system is symmetric under ``(q, a) -> (-q, -a)``, all nonlinearities are
+cubic and the linear/nonlinear discrepancy grows with the square of the excitation amplitude.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+from scipy.integrate import solve_ivp
+
+G_STANDARD = 9.80665
+"""Standard gravity (m/s^2)."""
+
+#: Default test body (de Leva-like, 1.75 m, 75 kg, arms lumped): shank, thigh, trunk, head.
+DEFAULT_BODY = {
+    "m": (6.5, 21.2, 40.0, 5.2),  # kg
+    "c": (0.248, 0.251, 0.281, 0.122),  # m
+    "l": (0.443, 0.424, 0.606, 0.244),  # m
+    "J": (0.077, 0.414, 1.394, 0.031),  # kg m^2
+}
+
+
+# ---------------------------------------------------------------------------------------------
+# Geometry helpers
+# ---------------------------------------------------------------------------------------------
+def _as_vec(x, n, name):
+    x = np.asarray(x, dtype=float)
+    if x.ndim == 0:
+        x = np.full(n, float(x))
+    if x.shape != (n,):
+        raise ValueError(f"{name} must have shape ({n},), got {x.shape}")
+    return x
+
+
+def _chain_constants(m, c, l, J, cx=None, lx=None):
+    """Constant matrices of the derivation: A, B (n x n), Pz, Px (n,), J (n,)."""
+    m = np.asarray(m, dtype=float)
+    n = m.size
+    if m.shape != (n,) or n < 1:
+        raise ValueError("m must be a 1-D array")
+    c = _as_vec(c, n, "c")
+    l = _as_vec(l, n, "l")
+    J = _as_vec(J, n, "J")
+    cx = np.zeros(n) if cx is None else _as_vec(cx, n, "cx")
+    lx = np.zeros(n) if lx is None else _as_vec(lx, n, "lx")
+    # V[nn, i] = v_{nn,i} (2-vector, link-i frame): d_i for i < nn, s_nn for i == nn.
+    V = np.zeros((n, n, 2))
+    for nn in range(n):
+        for i in range(nn):
+            V[nn, i] = (lx[i], l[i])
+        V[nn, nn] = (cx[nn], c[nn])
+    A = np.einsum("n,nia,nka->ik", m, V, V)
+    B = np.einsum("n,ni,nk->ik", m, V[:, :, 0], V[:, :, 1])
+    B = B - B.T
+    Pz = np.einsum("n,ni->i", m, V[:, :, 1])
+    Px = np.einsum("n,ni->i", m, V[:, :, 0])
+    return A, B, Pz, Px, J
+
+
+def _lower_ones(n):
+    return np.tril(np.ones((n, n)))
+
+
+# ---------------------------------------------------------------------------------------------
+# Linear model
+# ---------------------------------------------------------------------------------------------
+def planar_matrices(m, c, l, J, g=G_STANDARD, cx=None, lx=None, return_f0=False):
+    """Linearized planar cart/inverted-pendulum matrices about the upright posture ``q = 0``.
+
+    The linear equation of motion (relative joint angles ``q``, rad) is::
+
+        M qdd + K q = -b a + tau (+ f0)
+
+    with ``a`` the cart (deck) acceleration along +x (m/s^2) and ``tau`` the joint moments
+    (N m, parent on child, about +y).  See the module docstring for the Lagrange derivation.
+
+    Parameters
+    ----------
+    m : array_like, shape (n,)
+        Link masses (kg), proximal to distal (shank, thigh, trunk, head).
+    c : array_like, shape (n,)
+        CoM position along each link axis from its proximal joint (m).
+    l : array_like, shape (n,)
+        Distal joint position along each link axis from its proximal joint (m).
+    J : array_like, shape (n,)
+        Moments of inertia about the CoM about the y axis (kg m^2).
+    g : float, optional
+        Gravity (m/s^2), acting along -z.
+    cx, lx : array_like, shape (n,), optional
+        Forward (link x) offsets of the CoM and of the distal joint (m); default zero.
+    return_f0 : bool, optional
+        If true also return ``f0`` (N m), the generalized gravity load at ``q = 0`` that is
+        non-zero only with x offsets (right-hand side of the linear equation).
+
+    Returns
+    -------
+    M : ndarray, shape (n, n)
+        Mass matrix at ``q = 0`` (kg m^2), symmetric positive definite.
+    K : ndarray, shape (n, n)
+        Gravity stiffness (N m/rad), ``K = -g L^T diag(Pz) L``: negative definite for the
+        inverted chain.  ``-K[j, j]`` is the gravity stiffness of all links above joint ``j``.
+    b : ndarray, shape (n,)
+        Cart-acceleration coupling (kg m), ``b_j`` = first mass moment above joint ``j``;
+        positive: a forward deck acceleration tips the body backwards.
+    f0 : ndarray, shape (n,)
+        Only if ``return_f0``.
+    """
+    A, _, Pz, Px, Jv = _chain_constants(m, c, l, J, cx, lx)
+    L = _lower_ones(Pz.size)
+    M = L.T @ (A + np.diag(Jv)) @ L
+    K = -g * (L.T @ np.diag(Pz) @ L)
+    b = L.T @ Pz
+    M = 0.5 * (M + M.T)
+    if return_f0:
+        return M, K, b, g * (L.T @ Px)
+    return M, K, b
+
+
+def _gain_matrix(k, n, name):
+    k = np.asarray(k, dtype=float)
+    if k.ndim == 0:
+        return np.eye(n) * float(k)
+    if k.shape == (n,):
+        return np.diag(k)
+    if k.shape == (n, n):
+        return k
+    raise ValueError(f"{name} must be a scalar, shape ({n},) or ({n}, {n}); got {k.shape}")
+
+
+def discretize(M, K, b, h, f0=None):
+    """Exact zero-order-hold discretization of the open-loop linear model.
+
+    State ``x = [q, qd]``; over ``[t_k, t_k + h)`` with constant ``tau_k`` and ``a_k``::
+
+        x_{k+1} = Phi x_k + Gtau tau_k + Ga a_k (+ Gf)
+
+    computed from one matrix exponential of the augmented matrix
+    ``[[A, Btau, Ba, Bf], [0, 0, 0, 0]] h`` with ``A = [[0, I], [-M^-1 K, 0]]``,
+    ``Btau = [0; M^-1]``, ``Ba = [0; -M^-1 b]``, ``Bf = [0; M^-1 f0]``.
+
+    Parameters
+    ----------
+    M, K : ndarray, shape (n, n)
+        Mass matrix (kg m^2) and gravity stiffness (N m/rad).
+    b : ndarray, shape (n,)
+        Cart coupling (kg m).
+    h : float
+        Hold interval (s).
+    f0 : ndarray, shape (n,), optional
+        Constant generalized load (N m) on the right-hand side.
+
+    Returns
+    -------
+    Phi : ndarray (2n, 2n)
+    Gtau : ndarray (2n, n)
+    Ga : ndarray (2n,)
+    Gf : ndarray (2n,)
+        Zero if ``f0`` is None.
+    """
+    M = np.asarray(M, dtype=float)
+    K = np.asarray(K, dtype=float)
+    n = M.shape[0]
+    b = _as_vec(b, n, "b")
+    f0 = np.zeros(n) if f0 is None else _as_vec(f0, n, "f0")
+    Minv = np.linalg.inv(M)
+    N = 2 * n + n + 2
+    Z = np.zeros((N, N))
+    Z[:n, n : 2 * n] = np.eye(n)
+    Z[n : 2 * n, :n] = -Minv @ K
+    Z[n : 2 * n, 2 * n : 3 * n] = Minv
+    Z[n : 2 * n, 3 * n] = -Minv @ b
+    Z[n : 2 * n, 3 * n + 1] = Minv @ f0
+    E = scipy.linalg.expm(Z * h)
+    Phi = E[: 2 * n, : 2 * n]
+    Gtau = E[: 2 * n, 2 * n : 3 * n]
+    Ga = E[: 2 * n, 3 * n]
+    Gf = E[: 2 * n, 3 * n + 1]
+    return Phi, Gtau, Ga, Gf
+
+
+def closed_loop_matrix(M, K, b, kp, kd, h):
+    """Discrete closed-loop state-transition matrix with the held PD law.
+
+    ``x_{k+1} = (Phi - Gtau [Kp, Kd]) x_k + Ga a_k``.
+
+    Parameters
+    ----------
+    M, K, b : see :func:`discretize`.
+    kp : array_like
+        Proportional gains (N m/rad): scalar, per joint (n,) or full (n, n).
+    kd : array_like
+        Derivative gains (N m s/rad), same shapes as ``kp``.
+    h : float
+        Hold interval (s).
+
+    Returns
+    -------
+    ndarray, shape (2n, 2n)
+        Closed-loop matrix; the hold is stable iff its spectral radius is < 1.
+    """
+    n = np.asarray(M).shape[0]
+    Phi, Gtau, _, _ = discretize(M, K, b, h)
+    F = np.hstack([_gain_matrix(kp, n, "kp"), _gain_matrix(kd, n, "kd")])
+    return Phi - Gtau @ F
+
+
+def spectral_radius(Acl):
+    """Largest eigenvalue modulus of a square matrix (dimensionless)."""
+    return float(np.max(np.abs(np.linalg.eigvals(Acl))))
+
+
+def _input_vector(a):
+    a = np.asarray(a, dtype=float)
+    if a.ndim == 2 and a.shape[1] == 1:
+        a = a[:, 0]
+    if a.ndim != 1:
+        raise ValueError("a must be 1-D (one cart acceleration per hold instant)")
+    return a
+
+
+def cartip_linear(M, K, b, kp, kd, a, h, q0=None, qd0=None, f0=None):
+    """Linear CARTIP model with zero-order-hold PD control, solved exactly per hold interval.
+
+    Solves ``M qdd + K q = -b a + tau (+ f0)`` with ``tau_k = -kp q_k - kd qd_k`` and
+    ``a_k = a[k]`` held over ``[t_k, t_k + h)``.  Equivalent to the paper's eq. (30) form
+    ``M qdd + C qd + K' q = -b a`` (``C = kd``, ``K' = K + kp``) in the limit ``h -> 0``.  The
+    propagation uses the exact discrete solution (one matrix exponential, see
+    :func:`discretize`), so the result has no integration error.
+
+    Parameters
+    ----------
+    M, K : ndarray, shape (n, n)
+        Mass matrix (kg m^2) and gravity stiffness (N m/rad) from :func:`planar_matrices`.
+    b : ndarray, shape (n,)
+        Cart-acceleration coupling (kg m).
+    kp, kd : array_like
+        PD gains (N m/rad, N m s/rad): scalar, per joint (n,) or full (n, n).
+    a : array_like, shape (N,)
+        Cart (deck) acceleration along +x at the hold instants (m/s^2); row ``k`` is held over
+        ``[k h, (k + 1) h)``.
+    h : float
+        Hold interval (s).
+    q0, qd0 : array_like, shape (n,), optional
+        Initial joint angles (rad) and rates (rad/s); default zero.
+    f0 : array_like, shape (n,), optional
+        Constant generalized load (N m), e.g. the static gravity load from
+        ``planar_matrices(..., return_f0=True)`` when x offsets are used.
+
+    Returns
+    -------
+    dict
+        ``time`` (N,) s, ``q`` (N, n) rad, ``qd`` (N, n) rad/s, ``tau`` (N, n) N m: the state at
+        ``t_k = k h`` and the moment held from ``t_k``.
+    """
+    M = np.asarray(M, dtype=float)
+    n = M.shape[0]
+    a = _input_vector(a)
+    N = a.size
+    Phi, Gtau, Ga, Gf = discretize(M, K, b, h, f0)
+    F = np.hstack([_gain_matrix(kp, n, "kp"), _gain_matrix(kd, n, "kd")])
+    x = np.concatenate(
+        [
+            np.zeros(n) if q0 is None else _as_vec(q0, n, "q0"),
+            np.zeros(n) if qd0 is None else _as_vec(qd0, n, "qd0"),
+        ]
+    )
+    X = np.empty((N, 2 * n))
+    T = np.empty((N, n))
+    for k in range(N):
+        tau = -F @ x
+        X[k] = x
+        T[k] = tau
+        x = Phi @ x + Gtau @ tau + Ga * a[k] + Gf
+    return {"time": np.arange(N) * h, "q": X[:, :n], "qd": X[:, n:], "tau": T}
+
+
+# ---------------------------------------------------------------------------------------------
+# Nonlinear model
+# ---------------------------------------------------------------------------------------------
+class PlanarChain:
+    """Nonlinear planar chain on a horizontally accelerated cart (see module docstring).
+
+    Parameters
+    ----------
+    m, c, l, J, g, cx, lx
+        As in :func:`planar_matrices` (kg, m, m, kg m^2, m/s^2, m, m).
+    """
+
+    def __init__(self, m, c, l, J, g=G_STANDARD, cx=None, lx=None):
+        self.A, self.B, self.Pz, self.Px, self.J = _chain_constants(m, c, l, J, cx, lx)
+        self.n = self.Pz.size
+        self.g = float(g)
+        self.L = _lower_ones(self.n)
+        self._Jd = np.diag(self.J)
+
+    def mphi(self, phi):
+        """Absolute-angle mass matrix ``Mphi(phi)`` (kg m^2)."""
+        D = phi[None, :] - phi[:, None]
+        return self.A * np.cos(D) + self.B * np.sin(D) + self._Jd
+
+    def mass_matrix(self, q):
+        """Relative-angle mass matrix ``M(q) = L^T Mphi L`` (kg m^2)."""
+        phi = np.cumsum(q)
+        return self.L.T @ self.mphi(phi) @ self.L
+
+    def _phi_terms(self, phi, phid, a):
+        D = phi[None, :] - phi[:, None]
+        C = np.cos(D)
+        S = np.sin(D)
+        Mp = self.A * C + self.B * S + self._Jd
+        hc = -((self.A * S - self.B * C) @ (phid * phid))
+        sp = np.sin(phi)
+        cp = np.cos(phi)
+        gr = -self.g * (self.Pz * sp + self.Px * cp)
+        e = self.Pz * cp - self.Px * sp
+        return Mp, hc + gr + a * e
+
+    def residual(self, q, qd, qdd, a, tau):
+        """Equation residual ``M(q) qdd + c(q, qd) + gr(q) + a e(q) - tau`` (N m)."""
+        q = np.asarray(q, dtype=float)
+        phi = np.cumsum(q)
+        phid = np.cumsum(qd)
+        Mp, f = self._phi_terms(phi, phid, a)
+        return self.L.T @ (Mp @ (self.L @ np.asarray(qdd, dtype=float)) + f) - tau
+
+    def accel(self, q, qd, tau, a):
+        """Joint accelerations ``qdd`` (rad/s^2) for state, joint moments and cart accel."""
+        phi = np.cumsum(q)
+        phid = np.cumsum(qd)
+        Mp, f = self._phi_terms(phi, phid, a)
+        # L^T Qphi = tau  ->  Qphi_i = tau_i - tau_{i+1}
+        Qphi = tau - np.append(tau[1:], 0.0)
+        phidd = np.linalg.solve(Mp, Qphi - f)
+        return np.diff(phidd, prepend=0.0)
+
+    def rhs(self, t, x, tau, a):
+        """First-order right-hand side for ``x = [q, qd]`` with constant ``tau``, ``a``."""
+        n = self.n
+        return np.concatenate([x[n:], self.accel(x[:n], x[n:], tau, a)])
+
+    def energy(self, q, qd):
+        """Mechanical energy ``T + V`` (J) in the cart frame, potential zero at the ankle.
+
+        Conserved only with zero joint moments and zero cart acceleration.
+        """
+        phi = np.cumsum(q)
+        phid = np.cumsum(qd)
+        T = 0.5 * phid @ self.mphi(phi) @ phid
+        V = self.g * np.sum(self.Pz * np.cos(phi) - self.Px * np.sin(phi))
+        return float(T + V)
+
+
+def linearize_numerically(m, c, l, J, g=G_STANDARD, cx=None, lx=None, eps=1e-6):
+    """Central finite-difference linearization of the nonlinear equations about ``q = 0``.
+
+    Independent check of :func:`planar_matrices`: with the residual
+    ``r(q, qd, qdd, a) = M(q) qdd + c + gr + a e - tau`` it returns ``M = dr/dqdd``,
+    ``K = dr/dq``, ``b = dr/da`` and ``f0 = -r(0)`` (same conventions, units as there).
+
+    Returns
+    -------
+    M, K, b, f0 : ndarray
+    """
+    ch = PlanarChain(m, c, l, J, g, cx, lx)
+    n = ch.n
+    z = np.zeros(n)
+    M = np.empty((n, n))
+    K = np.empty((n, n))
+    for j in range(n):
+        e = np.zeros(n)
+        e[j] = eps
+        M[:, j] = (ch.residual(z, z, e, 0.0, z) - ch.residual(z, z, -e, 0.0, z)) / (2 * eps)
+        K[:, j] = (ch.residual(e, z, z, 0.0, z) - ch.residual(-e, z, z, 0.0, z)) / (2 * eps)
+    b = (ch.residual(z, z, z, eps, z) - ch.residual(z, z, z, -eps, z)) / (2 * eps)
+    f0 = -ch.residual(z, z, z, 0.0, z)
+    return M, K, b, f0
+
+
+def simulate_nonlinear(
+    m,
+    c,
+    l,
+    J,
+    kp,
+    kd,
+    a,
+    h,
+    g=G_STANDARD,
+    q0=None,
+    qd0=None,
+    cx=None,
+    lx=None,
+    rtol=1e-11,
+    atol=1e-13,
+):
+    """Full nonlinear planar chain on the cart with zero-order-hold PD control.
+
+    Integrates ``L^T Mphi(phi) L qdd + L^T (h + gr + a e) = tau`` (module docstring) with
+    ``tau_k = -kp q(t_k) - kd qd(t_k)`` and ``a_k = a[k]`` held over ``[t_k, t_k + h)``; each
+    hold interval is a separate ``solve_ivp`` DOP853 integration.
+
+    Parameters
+    ----------
+    m, c, l, J, g, cx, lx
+        Body parameters as in :func:`planar_matrices` (kg, m, m, kg m^2, m/s^2, m, m).
+    kp, kd : array_like
+        PD gains (N m/rad, N m s/rad): scalar, per joint (n,) or full (n, n).
+    a : array_like, shape (N,)
+        Cart acceleration along +x at the hold instants (m/s^2).
+    h : float
+        Hold interval (s).
+    q0, qd0 : array_like, shape (n,), optional
+        Initial joint angles (rad) and rates (rad/s); default zero.
+    rtol, atol : float, optional
+        DOP853 tolerances.
+
+    Returns
+    -------
+    dict
+        ``time`` (N,) s, ``q`` (N, n) rad, ``qd`` (N, n) rad/s, ``tau`` (N, n) N m: the state at
+        ``t_k = k h`` and the moment held from ``t_k``.
+    """
+    ch = PlanarChain(m, c, l, J, g, cx, lx)
+    n = ch.n
+    a = _input_vector(a)
+    N = a.size
+    F = np.hstack([_gain_matrix(kp, n, "kp"), _gain_matrix(kd, n, "kd")])
+    x = np.concatenate(
+        [
+            np.zeros(n) if q0 is None else _as_vec(q0, n, "q0"),
+            np.zeros(n) if qd0 is None else _as_vec(qd0, n, "qd0"),
+        ]
+    )
+    X = np.empty((N, 2 * n))
+    T = np.empty((N, n))
+    for k in range(N):
+        tau = -F @ x
+        X[k] = x
+        T[k] = tau
+        if k == N - 1:
+            break
+        sol = solve_ivp(
+            ch.rhs,
+            (k * h, (k + 1) * h),
+            x,
+            method="DOP853",
+            rtol=rtol,
+            atol=atol,
+            args=(tau, float(a[k])),
+        )
+        if not sol.success:
+            raise RuntimeError(f"integration failed in hold interval {k}: {sol.message}")
+        x = sol.y[:, -1]
+    return {"time": np.arange(N) * h, "q": X[:, :n], "qd": X[:, n:], "tau": T}
+
+
+# ---------------------------------------------------------------------------------------------
+# Default gains
+# ---------------------------------------------------------------------------------------------
+def stable_pd_gains(m, c, l, J, g=G_STANDARD, kp_factor=2.0, zeta=1.0, h=0.01):
+    """Default per-joint PD gains keeping the planar chain upright and well damped.
+
+    Sizing rule, per joint ``j`` (``M``, ``K`` from :func:`planar_matrices`):
+
+    * ``kp_j = kp_factor * (-K_jj)``: a multiple of the gravity stiffness of everything above
+      joint ``j`` (``sum_{i>=j} m_i g`` times the height of the CoM of link ``i`` above joint
+      ``j``).  The net static stiffness ``K + diag(kp)`` is then positive definite.
+    * ``kd_j = 2 zeta sqrt((kp_j + K_jj) Ieff_j)`` with ``Ieff_j = 1 / (M^-1)_jj``, the inertia
+      felt at joint ``j`` with all other joints free (the smallest one, so the held derivative
+      action ``kd_j h / Ieff_j`` stays far below the explicit-feedback limit 2; for the light
+      head it is ~0.04 kg m^2 and kd_3 comes out small).
+
+    For the default body (:data:`DEFAULT_BODY`), ``h = 0.01`` s and the defaults
+    ``kp_factor = 2``, ``zeta = 1`` this gives ``kp ~ [1421, 1231, 775, 12.5]`` N m/rad,
+    ``kd ~ [253, 178, 59.1, 1.4]`` N m s/rad, ``kd_j h / Ieff_j <= 0.53``, and a discrete
+    closed-loop spectral radius ~0.987 (slowest mode decays with ~1.3 1/s, time constant
+    ~0.77 s); the loop stays stable (radius < 1) when both gain vectors are scaled by any factor
+    in ~[0.6, 2.5].  The function raises if the designed loop has spectral radius >= 0.999.
+
+    Parameters
+    ----------
+    m, c, l, J, g
+        Body parameters as in :func:`planar_matrices` (kg, m, m, kg m^2, m/s^2).
+    kp_factor : float, optional
+        Multiple of the gravity stiffness used for ``kp`` (1.5-2 recommended).
+    zeta : float, optional
+        Nominal per-joint damping ratio.
+    h : float, optional
+        Hold interval (s) used for the stability check.
+
+    Returns
+    -------
+    kp : ndarray, shape (n,)
+        Proportional gains (N m/rad).
+    kd : ndarray, shape (n,)
+        Derivative gains (N m s/rad).
+    """
+    M, K, b = planar_matrices(m, c, l, J, g)
+    kgrav = -np.diag(K)
+    kp = kp_factor * kgrav
+    Ieff = 1.0 / np.diag(np.linalg.inv(M))
+    kd = 2.0 * zeta * np.sqrt((kp - kgrav) * Ieff)
+    if np.min(np.linalg.eigvalsh(K + np.diag(kp))) <= 0.0:
+        raise ValueError("kp_factor too small: K + diag(kp) is not positive definite")
+    rho = spectral_radius(closed_loop_matrix(M, K, b, kp, kd, h))
+    if not rho < 0.999:
+        raise ValueError(f"designed closed loop not stable with margin (radius {rho:.6f})")
+    return kp, kd

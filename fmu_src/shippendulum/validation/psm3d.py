@@ -1,0 +1,359 @@
+"""PSM3D-equivalent comparison model: the locked body on a spherical ankle joint.
+
+This is the paper's second validation case (Bourgeois & Langlois, section 5.3):
+knee, waist and neck locked, so the four links form one rigid body B (the shank
+frame is its body frame) on a spherical joint at the ankle point A of the moving
+deck, with a PD controller on the ankle angles held constant over each control
+interval (zero-order hold), and the ship inputs held likewise.
+
+Independence
+------------
+The equations are derived here from Newton–Euler about the accelerating ankle
+point and coded with numpy; the only shared code is the sibling comparison
+module :mod:`grm3d` (Bryant matrices, composite mass properties), itself written
+from first principles. Nothing comes from the main model. Conventions are the
+model contract's (see :mod:`grm3d`).
+
+State and kinematics
+--------------------
+The state is the ankle Bryant angles ``a = (x, y, z)`` of the shank frame B
+relative to S (``R = Rx(x) Ry(y) Rz(z)``, ``v_S = R v_B``) and the relative angular
+velocity ``u`` of B in S, in B components (the contract's generalized speeds).
+With ``Rdot = R [u]x`` (u in child components)::
+
+    u = E(a) adot,  E = [[cy cz, sz, 0], [-cy sz, cz, 0], [sy, 0, 1]]
+    adot = T(a) u,  T = E^-1 = [[cz/cy, -sz/cy, 0], [sz, cz, 0],
+                                [-sy cz/cy, sy sz/cy, 1]]     (singular at y = ±90°)
+
+The body's absolute angular velocity, B components: ``w = R^T w_s + u`` where
+``w_s = (p, q, r)``. Differentiating its components (``d(R^T)/dt = -[u]x R^T``), and
+since for an angular velocity the derivative of the body components equals the
+body components of the inertial derivative::
+
+    alpha = R^T alpha_s + udot + (R^T w_s) x u
+
+Equation of motion
+------------------
+Let ``M``, ``c`` (centre of mass G from A) and ``J`` (inertia about A) be the
+composite properties in B (constant). For a rigid body and a point A of it with
+acceleration ``a_A``, Euler's law about A reads
+``sum M_A = J alpha + w x (J w) + M c x a_A``. The spherical joint transmits no
+moment, so the external moments about A are the control ``tau`` (applied by the
+deck on B, B components) and gravity ``c x M g_b``::
+
+    J alpha = tau + M c x (g_b - a_b) - w x (J w)
+    udot    = alpha - R^T alpha_s - (R^T w_s) x u
+
+with ``g_b = R^T R_NS^T (0, 0, -g)`` and ``a_b = R^T (ax, ay, az)``.
+
+Loads
+-----
+The deck force follows from Newton for the whole body,
+``F = M (a_A + alpha x c + w x (w x c) - g)`` (evaluated in B, reported in S), and
+the deck moment about A is the control moment alone, ``R tau`` (the constraint
+moment of a spherical joint is zero).
+
+Control
+-------
+At ``t_k = k h``: ``tau_k = -kp * a(t_k) - kd * u(t_k)`` (component-wise, B
+components), held over ``[t_k, t_k + h)``. The paper controls roll and pitch
+(``kp[2] = kd[2] = 0`` leaves yaw free); any gains are accepted.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .grm3d import STANDARD_GRAVITY, bryant_matrix, composite_body
+
+SINGULAR_MARGIN = 1.0e-3
+"""Closest approach (rad) of the ankle y angle to ±90° before :func:`simulate` stops."""
+
+_COS_LIMIT = np.sin(SINGULAR_MARGIN)  # cos(pi/2 - margin)
+
+
+def rate_matrix(angles: np.ndarray) -> np.ndarray:
+    """Matrix ``T`` with ``adot = T(a) u`` for Bryant angles ``a`` and child-frame ``u``.
+
+    Parameters
+    ----------
+    angles : array_like, shape (3,)
+        Bryant angles (x, y, z) (rad).
+
+    Returns
+    -------
+    numpy.ndarray, shape (3, 3)
+        ``T = E^-1`` (s/s, dimensionless), singular at y = ±90°.
+    """
+    _, y, z = angles
+    cy, sy, cz, sz = np.cos(y), np.sin(y), np.cos(z), np.sin(z)
+    return np.array(
+        [
+            [cz / cy, -sz / cy, 0.0],
+            [sz, cz, 0.0],
+            [-sy * cz / cy, sy * sz / cy, 1.0],
+        ]
+    )
+
+
+def shank_frame_body(mass, com, distal, inertia, locked_theta):
+    """Composite mass properties with the knee, waist and neck locked, in the shank frame.
+
+    Parameters
+    ----------
+    mass, com, distal, inertia :
+        Link mass properties (kg, m, m, kg·m²), shapes (4,), (4, 3), (4, 3),
+        (4, 3, 3), link order shank, thigh, trunk, head (see
+        :func:`grm3d.composite_body`).
+    locked_theta : array_like, shape (3, 3)
+        Locked Bryant angles of the knee, waist and neck (rad).
+
+    Returns
+    -------
+    M : float
+        Total mass (kg).
+    c : numpy.ndarray, shape (3,)
+        Centre of mass from the ankle, shank-frame components (m).
+    J : numpy.ndarray, shape (3, 3)
+        Inertia about the ankle, shank-frame components (kg·m²).
+    """
+    locked = np.asarray(locked_theta, dtype=float).reshape(3, 3)
+    theta = np.vstack([np.zeros(3), locked])
+    return composite_body(mass, com, distal, inertia, theta)
+
+
+class _Body:
+    """Composite properties in the shank frame, with the inverse inertia cached."""
+
+    def __init__(self, m_tot, c, j, g):
+        self.m = m_tot
+        self.c = np.asarray(c, dtype=float)
+        self.j = np.asarray(j, dtype=float)
+        self.j_inv = np.linalg.inv(self.j)
+        self.g = float(g)
+
+
+def _dynamics(state, ship, tau, body):
+    """Instantaneous accelerations and loads.
+
+    Returns ``(adot, udot, alpha_b, w_b, R)`` for state ``(a, u)``, ship inputs
+    (12,) and control ``tau`` (B components).
+    """
+    a = state[0:3]
+    u = state[3:6]
+    r_sb = bryant_matrix(a)
+    r_ns = bryant_matrix(ship[0:3])
+    rt = r_sb.T
+    g_s = -body.g * r_ns[2, :]  # R_NS^T (0, 0, -g)
+    ws_b = rt @ ship[3:6]
+    w = ws_b + u
+    rhs = tau + body.m * np.cross(body.c, rt @ (g_s - ship[9:12])) - np.cross(w, body.j @ w)
+    alpha = body.j_inv @ rhs
+    udot = alpha - rt @ ship[6:9] - np.cross(ws_b, u)
+    adot = rate_matrix(a) @ u
+    return adot, udot, alpha, w, r_sb, g_s
+
+
+def state_derivative(state, ship, tau, body):
+    """Time derivative of the state ``(a, u)`` (rad/s, rad/s²) for fixed inputs."""
+    adot, udot, *_ = _dynamics(np.asarray(state, dtype=float), ship, tau, body)
+    return np.concatenate([adot, udot])
+
+
+def instantaneous_loads(state, ship, tau, body):
+    """Deck loads and centre of mass for a state, ship inputs and control.
+
+    Parameters
+    ----------
+    state : array_like, shape (6,)
+        Ankle Bryant angles (rad) and relative angular velocity, shank
+        components (rad/s).
+    ship : array_like, shape (12,)
+        Ship inputs in contract order (see :func:`simulate`).
+    tau : array_like, shape (3,)
+        Control moment of the deck on the body about the ankle, shank
+        components (N·m).
+    body : _Body
+        Composite properties (from :func:`make_body`).
+
+    Returns
+    -------
+    F : numpy.ndarray, shape (3,)
+        Deck force on the body at the ankle, S components (N).
+    M : numpy.ndarray, shape (3,)
+        Deck moment on the body about the ankle, S components (N·m).
+    com : numpy.ndarray, shape (3,)
+        Centre of mass from the ankle, S components (m).
+    udot : numpy.ndarray, shape (3,)
+        Derivative of the relative angular velocity components (rad/s²).
+    """
+    state = np.asarray(state, dtype=float)
+    ship = np.asarray(ship, dtype=float)
+    tau = np.asarray(tau, dtype=float)
+    _, udot, alpha, w, r_sb, g_s = _dynamics(state, ship, tau, body)
+    c = body.c
+    a_g_b = r_sb.T @ (ship[9:12] - g_s) + np.cross(alpha, c) + np.cross(w, np.cross(w, c))
+    force = r_sb @ (body.m * a_g_b)
+    moment = r_sb @ tau
+    return force, moment, r_sb @ c, udot
+
+
+def make_body(mass, com, distal, inertia, locked_theta, g=STANDARD_GRAVITY):
+    """Composite PSM3D body (shank frame) for :func:`state_derivative` and friends."""
+    m_tot, c, j = shank_frame_body(mass, com, distal, inertia, locked_theta)
+    return _Body(m_tot, c, j, g)
+
+
+def _singular_event(_t, y):
+    return np.cos(y[1]) - _COS_LIMIT
+
+
+_singular_event.terminal = True
+_singular_event.direction = -1
+
+
+def _check_angle(a, when):
+    if not np.cos(a[1]) > _COS_LIMIT:
+        raise ValueError(
+            f"ankle Bryant angle y = {np.degrees(a[1]):.4f} deg {when} is within "
+            f"{np.degrees(SINGULAR_MARGIN):.3f} deg of ±90 deg (or beyond): the Bryant "
+            "angle rates are singular there and the PSM3D comparison model cannot continue"
+        )
+
+
+def simulate(
+    mass,
+    com,
+    distal,
+    inertia,
+    locked_theta,
+    signals,
+    h,
+    kp,
+    kd,
+    theta0=(0.0, 0.0, 0.0),
+    omega0=(0.0, 0.0, 0.0),
+    g=STANDARD_GRAVITY,
+    rtol=1e-11,
+    atol=1e-13,
+):
+    """Simulate the PSM3D-equivalent pendulum under held ship inputs and PD control.
+
+    Parameters
+    ----------
+    mass, com, distal, inertia :
+        Link mass properties (kg, m, m, kg·m²), shapes (4,), (4, 3), (4, 3),
+        (4, 3, 3), link order shank, thigh, trunk, head; com and distal in the
+        link's frame from its proximal joint, inertia about the link's centre of
+        mass in its frame.
+    locked_theta : array_like, shape (3, 3)
+        Locked Bryant angles of the knee, waist and neck (rad).
+    signals : array_like, shape (n, 12)
+        Ship inputs at ``t_k = k h``, held over ``[t_k, t_k + h)``: ``phi, theta,
+        psi`` (rad, Bryant XYZ of S relative to N), ``p, q, r`` (rad/s) and
+        ``pdot, qdot, rdot`` (rad/s²), angular velocity and acceleration of S in
+        S components, ``ax, ay, az`` (m/s², inertial acceleration of the ankle
+        point in S components, gravity excluded).
+    h : float
+        Hold (control and input) interval (s).
+    kp : array_like, shape (3,)
+        Proportional gains on the ankle Bryant angles x, y, z (N·m/rad).
+    kd : array_like, shape (3,)
+        Derivative gains on the relative angular velocity components (N·m·s/rad).
+    theta0 : array_like, shape (3,)
+        Initial ankle Bryant angles (rad).
+    omega0 : array_like, shape (3,)
+        Initial relative angular velocity, shank components (rad/s).
+    g : float
+        Gravitational acceleration (m/s²), along -Z of N.
+    rtol, atol : float
+        Tolerances of :func:`scipy.integrate.solve_ivp` (DOP853).
+
+    Returns
+    -------
+    dict of numpy.ndarray
+        Over the n rows (time ``t_k``):
+
+        ``"t"`` (n,)
+            ``k h`` (s).
+        ``"theta"`` (n, 3)
+            Ankle Bryant angles (rad).
+        ``"omega"`` (n, 3)
+            Relative angular velocity, shank components (rad/s).
+        ``"omegadot"`` (n, 3)
+            Its derivative for inputs row k and ``tau_k`` (rad/s²).
+        ``"tau"`` (n, 3)
+            Control held from ``t_k``, shank components (N·m).
+        ``"deck_F"``, ``"deck_M"`` (n, 3)
+            Deck force at / moment about the ankle on the body, S components
+            (N, N·m), for the state at ``t_k``, inputs row k and ``tau_k``.
+        ``"com"`` (n, 3)
+            Centre of mass from the ankle, S components (m).
+
+    Raises
+    ------
+    ValueError
+        If the inputs are malformed, or the ankle y angle comes within
+        :data:`SINGULAR_MARGIN` of ±90°.
+    """
+    sig = np.atleast_2d(np.asarray(signals, dtype=float))
+    if sig.ndim != 2 or sig.shape[1] != 12:
+        raise ValueError(f"signals must have shape (n, 12), got {sig.shape}")
+    if not h > 0.0:
+        raise ValueError(f"hold interval h must be positive, got {h}")
+    kp = np.broadcast_to(np.asarray(kp, dtype=float), (3,))
+    kd = np.broadcast_to(np.asarray(kd, dtype=float), (3,))
+    body = make_body(mass, com, distal, inertia, locked_theta, g)
+
+    n = sig.shape[0]
+    out = {
+        "t": np.arange(n) * float(h),
+        "theta": np.empty((n, 3)),
+        "omega": np.empty((n, 3)),
+        "omegadot": np.empty((n, 3)),
+        "tau": np.empty((n, 3)),
+        "deck_F": np.empty((n, 3)),
+        "deck_M": np.empty((n, 3)),
+        "com": np.empty((n, 3)),
+    }
+    state = np.concatenate(
+        [np.asarray(theta0, dtype=float).reshape(3), np.asarray(omega0, dtype=float).reshape(3)]
+    )
+    _check_angle(state, "at t = 0")
+    for k in range(n):
+        t_k = out["t"][k]
+        ship = sig[k]
+        tau = -kp * state[0:3] - kd * state[3:6]
+        force, moment, com_s, udot = instantaneous_loads(state, ship, tau, body)
+        out["theta"][k] = state[0:3]
+        out["omega"][k] = state[3:6]
+        out["omegadot"][k] = udot
+        out["tau"][k] = tau
+        out["deck_F"][k] = force
+        out["deck_M"][k] = moment
+        out["com"][k] = com_s
+        if k == n - 1:
+            break
+        sol = solve_ivp(
+            lambda _t, y, ship=ship, tau=tau: state_derivative(y, ship, tau, body),
+            (t_k, t_k + h),
+            state,
+            method="DOP853",
+            rtol=rtol,
+            atol=atol,
+            events=_singular_event,
+        )
+        if sol.status == 1:
+            t_e = float(sol.t_events[0][0])
+            y_e = sol.y_events[0][0]
+            raise ValueError(
+                f"ankle Bryant angle y reached {np.degrees(y_e[1]):.4f} deg at t = {t_e:.6g} s, "
+                f"within {np.degrees(SINGULAR_MARGIN):.3f} deg of ±90 deg: the Bryant angle "
+                "rates are singular there and the PSM3D comparison model cannot continue"
+            )
+        if not sol.success:
+            raise RuntimeError(f"integration failed on [{t_k}, {t_k + h}]: {sol.message}")
+        state = sol.y[:, -1].copy()
+        _check_angle(state, f"at t = {t_k + h:.6g} s")
+    return out
