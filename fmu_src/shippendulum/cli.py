@@ -1,4 +1,4 @@
-"""The ``shippendulum`` command: ``build``, ``demo``, ``validate``, ``readme``."""
+"""The ``shippendulum`` command: ``build``, ``demo``, ``run``, ``validate``, ``readme``."""
 
 from __future__ import annotations
 
@@ -20,6 +20,11 @@ def main(argv: list[str] | None = None) -> int:
     p_val.add_argument("--quick", action="store_true", help="short records (minutes, not hours)")
     p_val.add_argument("--only", default=None, help="run only cases whose name contains this")
     p_val.add_argument("--fmu-dir", default="build", help="where the FMU is built")
+    p_run = sub.add_parser("run", help="run a co-simulation scenario (TOML), write CSV and plots")
+    p_run.add_argument("scenario", help="scenario file, e.g. scenarios/default.toml")
+    p_run.add_argument("--out", default=None, help="results folder (default out/<name>)")
+    p_run.add_argument("--stop", type=float, default=None, help="override the stop time, s")
+    p_run.add_argument("--fmu-dir", default="build", help="where the FMUs are built")
     p_readme = sub.add_parser("readme", help="rewrite the README's FMU interface table")
     p_readme.add_argument("--path", default="README.md")
     args = parser.parse_args(argv)
@@ -39,6 +44,16 @@ def main(argv: list[str] | None = None) -> int:
         from .validate import run_validation
 
         run_validation(args.out, quick=args.quick, fmu_dir=args.fmu_dir, only=args.only)
+        return 0
+    if args.command == "run":
+        from .master import ScenarioError, UnitError
+        from .scenario import run_scenario_file
+
+        try:
+            run_scenario_file(args.scenario, args.out, args.fmu_dir, args.stop)
+        except (ScenarioError, UnitError) as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 1
         return 0
     if args.command == "readme":
         from .readme import update_readme

@@ -81,8 +81,8 @@ class JointFeedback:
         return np.hstack([np.diag(np.ravel(kp)), np.diag(np.ravel(kd))])
 
 
-def default_pd_gains(body: BodyParameters | None = None, kp_factor: float = 3.0,
-                     zeta: float = 1.0, kp_yaw: float = 20.0
+def default_pd_gains(body: BodyParameters | None = None, kp_factor: float = 8.0,
+                     zeta: float = 0.5, kp_yaw: float = 20.0
                      ) -> tuple[np.ndarray, np.ndarray]:
     """Default PD gains (4, 3) for every joint and axis of the unlocked body, upright.
 
@@ -100,11 +100,14 @@ def default_pd_gains(body: BodyParameters | None = None, kp_factor: float = 3.0,
       (the light head's yaw, ``I_eff`` ~0.02 kg m^2, gets ``kd`` ~1.3).
 
     Independent PD with equal gains on every axis fails (field notes): the yaw
-    inertias are tiny.  ``kp_factor = 3`` and ``zeta = 1``: on the linearization with
-    the 10 ms hold, ``kp_factor = 2`` leaves a slow sagittal mode of the coupled chain
-    unstable (the joints' PD loops fight each other), ``zeta >= 1.5`` destabilizes the
-    light links through the hold; 3 and 1 give a discrete closed-loop spectral radius of
-    0.9976 (slowest mode's time constant ~4 s), checked in the tests.
+    inertias are tiny.  Why ``kp_factor = 8`` and ``zeta = 0.5``: on the linearization
+    with the 10 ms hold, ``kp_factor = 2`` leaves a slow sagittal mode of the coupled
+    chain unstable (the joints' independent loops fight each other) and ``zeta >= 1``
+    with larger ``kp`` destabilizes the light links through the hold; in sea state 5
+    (60 s, three seeds) ``kp_factor = 3`` lets the body fall, 5 keeps it within 16 deg,
+    8 within 5 deg.  8 and 0.5 give a discrete closed-loop spectral radius of 0.9984
+    (slowest mode's time constant ~6 s).  These are stiff joints, a rigid stance rather
+    than human compliance: for coordinated control use :func:`lqr_gains`.
     """
     from .dynamics import equation_matrices
     from .kinematics import (

@@ -1,0 +1,392 @@
+"""The co-simulation master: FMUs (through fmpy's FMU2Slave) and python-control systems.
+
+Fixed communication step.  At every communication point ``t_k`` the units are
+visited in an order that respects direct feedthrough (a unit whose connected
+outputs depend on its inputs is visited after the units feeding it); each takes
+its inputs from the outputs connected to them, the recorded signals are read,
+and then every unit steps to ``t_k + h`` with its inputs held.  An algebraic loop
+(a cycle through feedthrough outputs) is refused before anything runs.
+
+With ``method="jacobi"`` every unit instead takes the outputs of the others as
+they were at the end of the previous step (the coupling libcosim's fixed-step
+algorithm uses): one step of delay on every connection.
+
+A python-control system stands in for a controller FMU: a ``StateSpace``
+(continuous ones are discretized at the step with a zero-order hold) or a
+``NonlinearIOSystem`` (discrete at the step, or continuous and integrated over the
+step with the input held).  Its signal names are the FMU variable names with '_'
+for '.' (:func:`~shippendulum.variables.signal_name`).
+"""
+
+from __future__ import annotations
+
+import sys
+import time as _time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .ports import RealPort
+from .variables import signal_name, variable_name
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot run; the message names the file, the entry and the problem."""
+
+
+class UnitError(RuntimeError):
+    """A unit failed during the run (its log messages are in the text)."""
+
+
+# --- units ------------------------------------------------------------------------------
+
+class FmuUnit:
+    """One FMU instance, driven through fmpy's ``FMU2Slave``."""
+
+    def __init__(self, name: str, path: str | Path, parameters: dict | None = None,
+                 tolerance: float | None = None) -> None:
+        from fmpy import read_model_description
+
+        self.name, self.path = name, Path(path)
+        self.parameters = dict(parameters or {})
+        self.tolerance = tolerance
+        self.md = read_model_description(str(self.path))
+        self.variables = {v.name: v for v in self.md.modelVariables}
+        self.inputs = [v.name for v in self.md.modelVariables if v.causality == "input"]
+        self.outputs = [v.name for v in self.md.modelVariables if v.causality == "output"]
+        self._feedthrough = {u.variable.name: bool(u.dependencies) or u.dependencies is None
+                             for u in self.md.outputs}
+        self.log: list[str] = []
+        self.slave = None
+
+    def check_parameter(self, name: str, value) -> str | None:
+        """Why ``name = value`` cannot be set, or None."""
+        v = self.variables.get(name)
+        if v is None or v.causality != "parameter":
+            return f"'{name}' is not a parameter of {self.path.name}"
+        ok = {"Real": (int, float), "Integer": (int,), "Boolean": (bool,), "String": (str,)}
+        if isinstance(value, bool) and v.type != "Boolean" or not isinstance(value, ok[v.type]):
+            return f"'{name}' is a {v.type}, got {value!r}"
+        return None
+
+    def feedthrough(self, output: str) -> bool:
+        return self._feedthrough.get(output, True)
+
+    def start(self, start_time: float) -> None:
+        from fmpy import extract
+        from fmpy.fmi2 import (
+            FMU2Slave,
+            calloc,
+            fmi2CallbackAllocateMemoryTYPE,
+            fmi2CallbackFreeMemoryTYPE,
+            fmi2CallbackFunctions,
+            fmi2CallbackLoggerTYPE,
+            free,
+        )
+
+        def logger(env, inst, status, category, message):
+            self.log.append(message.decode(errors="replace") if message else "")
+
+        self._cb = fmi2CallbackFunctions()
+        self._cb.logger = fmi2CallbackLoggerTYPE(logger)
+        self._cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=extract(str(self.path)),
+                               modelIdentifier=self.md.coSimulation.modelIdentifier,
+                               instanceName=self.name)
+        self.slave.instantiate(loggingOn=True, callbacks=self._cb)
+        self.slave.setupExperiment(tolerance=self.tolerance, startTime=start_time)
+        self.slave.enterInitializationMode()
+        for name, value in self.parameters.items():
+            vr, typ = [self.variables[name].valueReference], self.variables[name].type
+            getattr(self.slave, f"set{typ}")(vr, [value])
+        self.slave.exitInitializationMode()
+
+    def reader(self, names: Sequence[str]) -> Callable[[], np.ndarray]:
+        port = RealPort(self.slave, [self.variables[n].valueReference for n in names])
+        return port.get
+
+    def writer(self, names: Sequence[str]) -> Callable[[np.ndarray], None]:
+        port = RealPort(self.slave, [self.variables[n].valueReference for n in names])
+        return port.set
+
+    def step(self, t: float, h: float) -> None:
+        from fmpy.fmi1 import FMICallException
+
+        try:
+            self.slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        except FMICallException as exc:
+            raise UnitError(f"{self.name} ({self.path.name}) refused the step at t = {t:g} s:"
+                            f" {self.log[-1] if self.log else exc}") from None
+
+    def stop(self) -> None:
+        if self.slave is not None:
+            try:
+                self.slave.terminate()
+            finally:
+                self.slave.freeInstance()
+                self.slave = None
+
+
+class ControlUnit:
+    """A python-control system as a co-simulation unit (see the module docstring)."""
+
+    def __init__(self, name: str, system, step: float) -> None:
+        import control
+
+        self.name, self.h = name, float(step)
+        sys_ = system
+        if isinstance(sys_, control.StateSpace):
+            if sys_.isctime() and sys_.nstates:
+                sys_ = control.c2d(sys_, self.h, method="zoh")
+            elif sys_.isdtime(strict=True) and not np.isclose(sys_.dt, self.h):
+                raise ScenarioError(f"{name}: discrete system with dt = {sys_.dt}, the "
+                                    f"communication step is {self.h}")
+            self.kind = "ss"
+            self.A, self.B, self.C, self.D = (np.asarray(m, float) for m in
+                                              (sys_.A, sys_.B, sys_.C, sys_.D))
+            self.x = np.zeros(self.A.shape[0])
+            self._ft = np.any(self.D != 0, axis=1)
+        elif isinstance(sys_, control.NonlinearIOSystem):
+            self.kind = "nl"
+            self.x = np.zeros(sys_.nstates)
+            self._ft = np.ones(sys_.noutputs, bool)
+        else:
+            raise ScenarioError(f"{name}: not a python-control StateSpace or NonlinearIOSystem")
+        self.system = sys_
+        self.inputs = [variable_name(s) for s in sys_.input_labels]
+        self.outputs = [variable_name(s) for s in sys_.output_labels]
+        self.u = np.zeros(len(self.inputs))
+        self.t = 0.0
+
+    def feedthrough(self, output: str) -> bool:
+        return bool(self._ft[self.outputs.index(output)])
+
+    def start(self, start_time: float) -> None:
+        self.t = start_time
+
+    def _y(self) -> np.ndarray:
+        if self.kind == "ss":
+            return self.C @ self.x + self.D @ self.u
+        return np.asarray(self.system.output(self.t, self.x, self.u), float).ravel()
+
+    def reader(self, names):
+        idx = [self.outputs.index(n) for n in names]
+        return lambda: self._y()[idx]
+
+    def writer(self, names):
+        idx = [self.inputs.index(n) for n in names]
+
+        def write(values):
+            self.u[idx] = values
+
+        return write
+
+    def step(self, t: float, h: float) -> None:
+        if self.kind == "ss":
+            self.x = self.A @ self.x + self.B @ self.u
+        elif self.system.isdtime(strict=True):
+            self.x = np.asarray(self.system.dynamics(t, self.x, self.u), float).ravel()
+        elif self.x.size:
+            from scipy.integrate import solve_ivp
+
+            sol = solve_ivp(lambda s, x: self.system.dynamics(s, x, self.u), (t, t + h),
+                            self.x, rtol=1e-9, atol=1e-12)
+            self.x = sol.y[:, -1]
+        self.t = t + h
+
+    def stop(self) -> None:
+        pass
+
+
+# --- the master -------------------------------------------------------------------------
+
+@dataclass
+class Connection:
+    """``source.output -> target.input`` (unit names and variable names)."""
+
+    source: str
+    output: str
+    target: str
+    input: str
+
+
+@dataclass
+class Results:
+    """Recorded signals: ``time`` (n,) and one (n,) array per ``unit.variable``."""
+
+    time: np.ndarray
+    columns: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        return self.columns[key]
+
+    def to_csv(self, path: str | Path) -> Path:
+        path = Path(path)
+        names = list(self.columns)
+        np.savetxt(path, np.column_stack([self.time] + [self.columns[n] for n in names]),
+                   delimiter=",", header=",".join(["time"] + names), comments="", fmt="%.10g")
+        return path
+
+
+class Master:
+    """Fixed-step co-simulation of units connected output to input.
+
+    Parameters
+    ----------
+    units : FmuUnit or ControlUnit objects (unique names)
+    connections : the couplings
+    step : communication step, s
+    record : ``"unit.variable"`` names of outputs (or inputs) to record
+    method : ``"gauss-seidel"`` (feedthrough-ordered, default) or ``"jacobi"``
+    """
+
+    def __init__(self, units, connections: Sequence[Connection], step: float,
+                 record: Sequence[str] = (), method: str = "gauss-seidel") -> None:
+        self.units = {u.name: u for u in units}
+        if len(self.units) != len(units):
+            raise ScenarioError("unit names must be unique")
+        if not step > 0:
+            raise ScenarioError(f"the communication step must be positive, got {step}")
+        if method not in ("gauss-seidel", "jacobi"):
+            raise ScenarioError(f"method must be 'gauss-seidel' or 'jacobi', not {method!r}")
+        self.step_size, self.method = float(step), method
+        self.connections = list(connections)
+        for c in self.connections:
+            for unit, var, side in ((c.source, c.output, "outputs"), (c.target, c.input, "inputs")):
+                if unit not in self.units:
+                    raise ScenarioError(f"connection {c}: no unit '{unit}'")
+                if var not in getattr(self.units[unit], side):
+                    raise ScenarioError(f"connection {c}: '{var}' is not one of the {side} of "
+                                        f"'{unit}'")
+        targets = [(c.target, c.input) for c in self.connections]
+        dup = {t for t in targets if targets.count(t) > 1}
+        if dup:
+            raise ScenarioError(f"inputs connected twice: {sorted(dup)}")
+        self.record = list(record)
+        for r in self.record:
+            unit, _, var = r.partition(".")
+            u = self.units.get(unit)
+            if u is None or (var not in u.outputs and var not in u.inputs):
+                raise ScenarioError(f"record '{r}': no such unit variable")
+        self.order = self._order()
+
+    def _order(self) -> list[str]:
+        """Units in an order where feedthrough sources come before their targets."""
+        deps = {n: set() for n in self.units}
+        for c in self.connections:
+            if self.units[c.source].feedthrough(c.output) and c.source != c.target:
+                deps[c.target].add(c.source)
+            elif c.source == c.target and self.units[c.source].feedthrough(c.output):
+                raise ScenarioError(f"algebraic loop: {c.source}.{c.output} feeds its own input")
+        order, done = [], set()
+        while len(order) < len(deps):
+            ready = [n for n in deps if n not in done and deps[n] <= done]
+            if not ready:
+                loop = sorted(n for n in deps if n not in done)
+                raise ScenarioError(f"algebraic loop through direct feedthrough among {loop}")
+            for n in ready:
+                order.append(n)
+                done.add(n)
+        return order
+
+    def run(self, stop_time: float, start_time: float = 0.0,
+            progress: Callable[[float, float], None] | None = None) -> Results:
+        """Simulate to ``stop_time``; return the recorded signals (every communication point)."""
+        n = int(round((stop_time - start_time) / self.step_size))
+        if n < 1:
+            raise ScenarioError(f"stop time {stop_time} gives no step of {self.step_size} s")
+        h = self.step_size
+        started = []
+        try:
+            for name in self.order:
+                self.units[name].start(start_time)
+                started.append(name)
+            links = self._links()
+            recorders = self._recorders()
+            time = start_time + np.arange(n + 1) * h
+            data = np.full((n + 1, len(self.record)), np.nan)
+            every = max(1, n // 100)
+            for k in range(n + 1):
+                if self.method == "gauss-seidel" or k == 0:
+                    for name in self.order:
+                        for read, write in links[name]:
+                            write(read())
+                col = 0
+                for read, width in recorders:
+                    data[k, col:col + width] = read()
+                    col += width
+                if k == n:
+                    break
+                for name in self.order:
+                    self.units[name].step(time[k], h)
+                if self.method == "jacobi":  # every output after the step, then every input
+                    pending = [(read(), write) for nm in self.order for read, write in links[nm]]
+                    for value, write in pending:
+                        write(value)
+                if progress and k % every == 0:
+                    progress(time[k] - start_time, stop_time - start_time)
+            if progress:
+                progress(stop_time - start_time, stop_time - start_time)
+        finally:
+            for name in started:
+                self.units[name].stop()
+        return Results(time, {r: data[:, i] for i, r in enumerate(self.record)})
+
+    def _links(self) -> dict[str, list[tuple[Callable, Callable]]]:
+        """Per target unit: (read from source, write to target) pairs, grouped by source."""
+        groups: dict[tuple[str, str], list[Connection]] = {}
+        for c in self.connections:
+            groups.setdefault((c.source, c.target), []).append(c)
+        links = {n: [] for n in self.units}
+        for (src, dst), cs in groups.items():
+            read = self.units[src].reader([c.output for c in cs])
+            write = self.units[dst].writer([c.input for c in cs])
+            links[dst].append((read, write))
+        return links
+
+    def _recorders(self) -> list[tuple[Callable, int]]:
+        out = []
+        for r in self.record:
+            unit, _, var = r.partition(".")
+            u = self.units[unit]
+            if var in u.outputs:
+                out.append((u.reader([var]), 1))
+            elif isinstance(u, FmuUnit):  # an input: FMUs answer getReal on inputs
+                out.append((u.reader([var]), 1))
+            else:
+                i = u.inputs.index(var)
+                out.append((lambda u=u, i=i: u.u[[i]], 1))
+        return out
+
+
+def connect_by_name(source, target) -> list[Connection]:
+    """Every output of ``source`` to the input of ``target`` with the same name."""
+    return [Connection(source.name, o, target.name, o) for o in source.outputs
+            if o in target.inputs]
+
+
+def text_progress(label: str = "") -> Callable[[float, float], None]:
+    """A progress bar on stderr: ``label [#####.....]  50 %  30.0 / 60 s``."""
+    start = _time.perf_counter()
+    tty = sys.stderr.isatty()
+    last = [-1]
+
+    def show(done: float, total: float) -> None:
+        pct = int(100 * done / total) if total else 100
+        if pct == last[0] or (not tty and pct % 10 and pct != 100):
+            return
+        last[0] = pct
+        bar = "#" * (pct // 5) + "." * (20 - pct // 5)
+        end = "\n" if (pct == 100 or not tty) else "\r"
+        sys.stderr.write(f"{label} [{bar}] {pct:3d} %  {done:7.1f} / {total:g} s  "
+                         f"({_time.perf_counter() - start:.1f} s){end}")
+        sys.stderr.flush()
+
+    return show
+
+
+__all__ = ["Connection", "ControlUnit", "FmuUnit", "Master", "Results", "ScenarioError",
+           "connect_by_name", "signal_name", "text_progress"]
