@@ -160,3 +160,39 @@ def run_libcosim(fmu, params, inputs, n, dt, outputs):
                           text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-2000:]
     return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+LIBCOSIM_SSP_SCRIPT = r"""
+import json, sys
+from libcosimpy.CosimEnums import CosimVariableType
+from libcosimpy.CosimExecution import CosimExecution
+from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+from libcosimpy.CosimObserver import CosimObserver
+
+log_output_level(CosimLogLevel.FATAL)
+ssp, dt, n, unit, names = json.loads(sys.argv[1])
+ex = CosimExecution.from_ssp_file(ssp, step_size=int(round(dt * 1e9)))
+idx = {i.name.decode(): i.index for i in ex.slave_infos()}[unit]
+vr = {v.name.decode(): v.reference for v in ex.slave_variables(idx)}
+ts = CosimObserver.create_time_series()
+ex.add_observer(ts)
+for name in names:
+    ts.start_time_series(idx, value_reference=vr[name], variable_type=CosimVariableType.REAL)
+ok = ex.step(n)
+out = {}
+for name in names:
+    _, _, vals = ts.time_series_real_samples(idx, vr[name], from_step=1, sample_count=n)
+    out[name] = list(vals)
+print(json.dumps({"ok": bool(ok), "series": out}))
+"""
+
+
+def run_libcosim_ssp(ssp, dt, n, unit, names):
+    """Run an .ssp in libcosim (child process); the time series of ``unit``'s ``names``."""
+    arg = json.dumps([str(ssp), dt, n, unit, names])
+    proc = subprocess.run([sys.executable, "-c", LIBCOSIM_SSP_SCRIPT, arg], capture_output=True,
+                          text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    res = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert res["ok"]
+    return {k: np.array(v) for k, v in res["series"].items()}

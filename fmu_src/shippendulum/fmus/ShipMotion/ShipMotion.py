@@ -48,30 +48,35 @@ class ShipMotion(ContractSlave):
     def setup_experiment(self, start_time, stop_time, tolerance):
         self.time = float(start_time or 0.0)
 
-    def exit_initialization_mode(self):
+    def _build_source(self):
+        """The motion source of the current parameters (raises ValueError/RecordingError)."""
         v = self.values
+        if v["recording"][0]:
+            path = Path(v["recording"][0])
+            if not path.is_absolute() and self.resources and not path.exists():
+                path = Path(self.resources) / path
+            return read_recording(path), f"playing {path}"
+        ss = int(v["sea_state"])
+        if ss and ss not in SEA_STATES:
+            raise ValueError(f"parameter 'sea_state' must be 0 or one of {sorted(SEA_STATES)},"
+                             f" got {ss}")
+        hs, tp = (None, None) if ss else (float(v["hs"]), float(v["tp"]))
+        source = irregular_sea(hs=hs, tp=tp, sea_state=ss or None,
+                               heading_deg=np.degrees(float(v["heading"])),
+                               speed=float(v["speed"]), gamma=float(v["gamma"]),
+                               n_components=int(v["components"]), seed=int(v["seed"]),
+                               deck_offset=v["deck"].copy())
+        return source, f"irregular sea: sea state {ss or 'custom'}, seed {int(v['seed'])}"
+
+    def exit_initialization_mode(self):
         try:
-            if v["recording"][0]:
-                path = Path(v["recording"][0])
-                if not path.is_absolute() and self.resources and not path.exists():
-                    path = Path(self.resources) / path
-                self.source = read_recording(path)
-                self.log_info(f"playing {path} ({self.source.duration:g} s)")
-            else:
-                ss = int(v["sea_state"])
-                if ss and ss not in SEA_STATES:
-                    raise ValueError(f"parameter 'sea_state' must be 0 or one of "
-                                     f"{sorted(SEA_STATES)}, got {ss}")
-                hs, tp = (None, None) if ss else (float(v["hs"]), float(v["tp"]))
-                self.source = irregular_sea(hs=hs, tp=tp, sea_state=ss or None,
-                                            heading_deg=np.degrees(float(v["heading"])),
-                                            speed=float(v["speed"]), gamma=float(v["gamma"]),
-                                            n_components=int(v["components"]),
-                                            seed=int(v["seed"]), deck_offset=v["deck"].copy())
-                self.log_info(f"irregular sea: sea state {ss or 'custom'}, seed {int(v['seed'])}")
+            self.source, what = self._build_source()
+            self.log_info(what)
         except (RecordingError, ValueError) as exc:
+            self.source = None
             self.refused = str(exc)  # never raise here: libcosim aborts its host
             self.log_error(self.refused)
+        self._cache_time = None
 
     def do_step(self, current_time, step_size):
         if self.source is None:
@@ -81,8 +86,13 @@ class ShipMotion(ContractSlave):
         return True
 
     def _signals(self) -> np.ndarray:
-        if self.source is None:
-            return self._cache
+        if self.source is None:  # before initialization a master may already read outputs
+            try:
+                self.source = self._build_source()[0] if self.refused is None else None
+            except (RecordingError, ValueError):
+                return np.full(12, np.nan)
+            if self.source is None:
+                return np.full(12, np.nan)
         if self._cache_time != self.time:
             self._cache = self.source.signals(np.array([self.time]))[0]
             self._cache_time = self.time
