@@ -13,13 +13,14 @@ $(VENV)/.installed: $(BIN)/activate pyproject.toml
 	$(BIN)/pip install --quiet -e '.[test]'
 	touch $@
 
-## demo: install, build build/ShipPendulum.fmu and run the rolling-deck demo
+## demo: install, build the FMUs and run the default scenario (the main job)
 demo: $(VENV)/.installed
-	$(BIN)/shippendulum demo
+	$(BIN)/shippendulum build
+	$(BIN)/shippendulum run scenarios/default.toml
 
 ## test: install and run the linter and the test suite
 test: $(VENV)/.installed
-	$(BIN)/ruff check fmu_src tests
+	$(BIN)/ruff check fmu_src tests bench controllers scenarios
 	$(BIN)/python -m pytest -q
 
 ## build: write the FMUs to build/

@@ -36,10 +36,9 @@ problem.
 from __future__ import annotations
 
 import fnmatch
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
-
-import tomllib
 
 from .master import Connection, ControlUnit, FmuUnit, Master, ScenarioError
 
