@@ -149,16 +149,13 @@ def case_psm3d(fmu: Path, kind: str, duration: float, body: BodyParameters,
 
 
 def cartip_gains(body: BodyParameters) -> tuple[np.ndarray, np.ndarray]:
-    """(4, 3) joint PD gains for the unlocked body: the CARTIP gains on y (pitch), the same
-    on x (the frontal chain is alike), small ones on z (yaw has no gravity stiffness)."""
-    from .validation import cartip
+    """(4, 3) joint PD gains for the unlocked body: the default PD gains of the product
+    (:func:`shippendulum.control.default_pd_gains`).  The CARTIP models get the y (pitch)
+    column; the spatial model needs x and z too, or its frontal and yaw motions, unstable
+    without control, would grow from round-off."""
+    from .control import default_pd_gains
 
-    kp_y, kd_y = cartip.stable_pd_gains(*_planar(body))
-    kp, kd = np.zeros((4, 3)), np.zeros((4, 3))
-    kp[:, 0], kd[:, 0] = kp_y, kd_y
-    kp[:, 1], kd[:, 1] = kp_y, kd_y
-    kp[:, 2], kd[:, 2] = 20.0, 0.5
-    return kp, kd
+    return default_pd_gains(body)
 
 
 def _planar(body: BodyParameters):
