@@ -66,32 +66,15 @@ class FmuSession:
     def __init__(self, fmu, instance_name: str = "test", tolerance: float | None = None,
                  parameters: dict | None = None):
         from fmpy import extract, read_model_description
-        from fmpy.fmi2 import (
-            FMU2Slave,
-            calloc,
-            fmi2CallbackAllocateMemoryTYPE,
-            fmi2CallbackFreeMemoryTYPE,
-            fmi2CallbackFunctions,
-            fmi2CallbackLoggerTYPE,
-            free,
-        )
+
+        from shippendulum.ports import instantiate_logged
 
         self.md = read_model_description(fmu)
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.types = {v.name: v.type for v in self.md.modelVariables}
         self.messages: list[tuple[int, str]] = []
-
-        def logger(env, inst, status, category, message):
-            self.messages.append((status, message.decode() if message else ""))
-
-        self._cb = fmi2CallbackFunctions()
-        self._cb.logger = fmi2CallbackLoggerTYPE(logger)
-        self._cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=extract(fmu),
-                               modelIdentifier=self.md.coSimulation.modelIdentifier,
-                               instanceName=instance_name)
-        self.slave.instantiate(loggingOn=True, callbacks=self._cb)
+        self.slave, self._cb = instantiate_logged(
+            self.md, extract(fmu), instance_name, lambda st, text: self.messages.append((st, text)))
         self.slave.setupExperiment(tolerance=tolerance, startTime=0.0)
         self.slave.enterInitializationMode()
         for name, value in (parameters or {}).items():

@@ -76,27 +76,11 @@ class FmuUnit:
 
     def start(self, start_time: float) -> None:
         from fmpy import extract
-        from fmpy.fmi2 import (
-            FMU2Slave,
-            calloc,
-            fmi2CallbackAllocateMemoryTYPE,
-            fmi2CallbackFreeMemoryTYPE,
-            fmi2CallbackFunctions,
-            fmi2CallbackLoggerTYPE,
-            free,
-        )
 
-        def logger(env, inst, status, category, message):
-            self.log.append(message.decode(errors="replace") if message else "")
+        from .ports import instantiate_logged
 
-        self._cb = fmi2CallbackFunctions()
-        self._cb.logger = fmi2CallbackLoggerTYPE(logger)
-        self._cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=extract(str(self.path)),
-                               modelIdentifier=self.md.coSimulation.modelIdentifier,
-                               instanceName=self.name)
-        self.slave.instantiate(loggingOn=True, callbacks=self._cb)
+        self.slave, self._cb = instantiate_logged(self.md, extract(str(self.path)), self.name,
+                                                  lambda status, text: self.log.append(text))
         self.slave.setupExperiment(tolerance=self.tolerance, startTime=start_time)
         self.slave.enterInitializationMode()
         for name, value in self.parameters.items():

@@ -38,3 +38,31 @@ class RealPort:
         if values is not None:
             self.values[:] = values
         self.slave.fmi2SetReal(self.slave.component, self._vr, self.n, self._buf)
+
+
+def instantiate_logged(md, unzip_dir, instance_name: str, on_message):
+    """An instantiated fmpy ``FMU2Slave`` whose log messages go to ``on_message(status, text)``.
+
+    Returns ``(slave, callbacks)``; keep ``callbacks`` alive as long as the slave.
+    """
+    from fmpy.fmi2 import (
+        FMU2Slave,
+        calloc,
+        fmi2CallbackAllocateMemoryTYPE,
+        fmi2CallbackFreeMemoryTYPE,
+        fmi2CallbackFunctions,
+        fmi2CallbackLoggerTYPE,
+        free,
+    )
+
+    def logger(env, inst, status, category, message):
+        on_message(status, message.decode(errors="replace") if message else "")
+
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(logger)
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip_dir,
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
+    slave.instantiate(loggingOn=True, callbacks=cb)
+    return slave, cb
