@@ -6,11 +6,12 @@ shortens the long record to 5 minutes).
 1. microseconds per evaluation of the dynamics: compiled core vs the numpy path;
 2. microseconds per ``do_step`` of ShipPendulum.fmu at 10 ms, default tolerance,
    compiled vs numpy core (the numpy FMU in a child process);
-3. wall time and real-time factor of a 40-minute sea-state-5 irregular-sea record,
-   ShipPendulum.fmu driven through fmpy from a recorded array with an ankle PD law
-   in the loop (knee, waist, neck locked), with the numpy core's time extrapolated
-   from 60 s of the same record as the baseline;
-4. peak memory of that run, and resident memory sampled along it (flat or not).
+3. wall time and real-time factor of a 40-minute sea-state-5 irregular-sea record
+   through the co-simulation master: ShipMotion.fmu, ShipPendulum.fmu (nothing
+   locked) and PDController.fmu (default gains), all through fmpy; beside it the
+   body FMU alone driven from a recorded array with an ankle PD law in the loop
+   (knee, waist, neck locked), and the numpy core's time extrapolated from 60 s;
+4. peak memory of those runs, and resident memory sampled along the co-simulation.
 """
 
 from __future__ import annotations
@@ -152,15 +153,51 @@ def bench_long_record(fmu: Path, minutes: float) -> None:
     base = float(out.stdout.strip().splitlines()[-1]) * (n / m)
     duration = minutes * 60
     tilt = np.degrees(max(np.abs(res["ankle.theta_x"]).max(), np.abs(res["ankle.theta_y"]).max()))
-    print(f"3. {minutes:g}-minute sea-state-5 record ({n} steps of 10 ms), body FMU through fmpy, "
-          f"ankle PD in the loop")
+    print(f"   the body FMU alone, {minutes:g} minutes ({n} steps of 10 ms) from a recorded "
+          f"array, ankle PD in the loop")
     print(f"   wall time {wall:7.2f} s   real-time factor {duration / wall:6.0f}x   "
           f"(numpy core: {base:7.0f} s, {duration / base:.2f}x, extrapolated from 60 s)")
     print(f"   (making the record itself: {t_record:.2f} s; largest ankle angle {tilt:.1f} deg, "
           f"mean deck.F_z {res['deck.F_z'].mean():.1f} N)")
     q = [samples[len(samples) * f // 10] for f in (1, 5)] + [samples[-1]]
-    print(f"4. peak memory (max RSS) {peak:.0f} MB; resident memory at 10 %, 50 %, 100 % of "
-          f"the run: {q[0]:.0f}, {q[1]:.0f}, {q[2]:.0f} MB")
+    print(f"4. peak memory (max RSS, whole benchmark) {peak:.0f} MB; body-alone run's resident "
+          f"memory at 10 %, 50 %, 100 %: {q[0]:.0f}, {q[1]:.0f}, {q[2]:.0f} MB")
+
+
+def bench_cosimulation(minutes: float) -> None:
+    from shippendulum.master import FmuUnit, Master, connect_by_name
+    from shippendulum.scenario import _default_pd_parameters
+    from shippendulum.variables import JOINTS
+
+    with tempfile.TemporaryDirectory() as tmp:
+        from shippendulum.build import build_all
+
+        build_all(tmp)
+        sea = FmuUnit("sea", f"{tmp}/ShipMotion.fmu", {"sea_state": 5, "seed": 1})
+        body = FmuUnit("body", f"{tmp}/ShipPendulum.fmu")
+        pd = FmuUnit("pd", f"{tmp}/PDController.fmu", _default_pd_parameters())
+        links = connect_by_name(sea, body) + connect_by_name(body, pd) + connect_by_name(pd, body)
+        record = [f"body.{j}.theta_{a}" for j in JOINTS for a in "xyz"] + [
+            "body.deck.F_z", "body.deck.M_x"]
+        master = Master([sea, body, pd], links, STEP, record)
+        samples = []
+
+        def progress(done, total):
+            samples.append(rss_mb())
+            if int(done) % max(1, int(total) // 10) == 0 and done:
+                sys.stderr.write(f"   co-simulation: {100 * done / total:3.0f} %\n")
+
+        t0 = time.perf_counter()
+        res = master.run(minutes * 60, progress=progress)
+        wall = time.perf_counter() - t0
+    tilt = max(np.degrees(np.abs(res[r]).max()) for r in record if ".theta_" in r)
+    duration = minutes * 60
+    q = [samples[len(samples) * f // 10] for f in (1, 5)] + [samples[-1]]
+    print(f"3. {minutes:g}-minute sea-state-5 record through the co-simulation master "
+          f"(ShipMotion + ShipPendulum 4BAR + PDController, fmpy, 10 ms)")
+    print(f"   wall time {wall:7.2f} s   real-time factor {duration / wall:6.0f}x   "
+          f"({wall / (duration / STEP) * 1e6:.0f} us per step; largest joint angle {tilt:.1f} deg)")
+    print(f"   resident memory at 10 %, 50 %, 100 %: {q[0]:.0f}, {q[1]:.0f}, {q[2]:.0f} MB")
 
 
 def main() -> None:
@@ -172,6 +209,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         fmu = build_fmu("ShipPendulum", tmp)
         bench_do_step(fmu)
+        bench_cosimulation(5.0 if args.quick else 40.0)
         bench_long_record(fmu, 5.0 if args.quick else 40.0)
 
 

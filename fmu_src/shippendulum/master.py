@@ -298,10 +298,8 @@ class Master:
                     for name in self.order:
                         for read, write in links[name]:
                             write(read())
-                col = 0
-                for read, width in recorders:
-                    data[k, col:col + width] = read()
-                    col += width
+                for read, cols in recorders:
+                    data[k, cols] = read()
                 if k == n:
                     break
                 for name in self.order:
@@ -331,18 +329,22 @@ class Master:
             links[dst].append((read, write))
         return links
 
-    def _recorders(self) -> list[tuple[Callable, int]]:
-        out = []
-        for r in self.record:
+    def _recorders(self) -> list[tuple[Callable, list[int]]]:
+        """One reader per unit for all its recorded variables, and their columns."""
+        per_unit: dict[str, list[tuple[int, str]]] = {}
+        for col, r in enumerate(self.record):
             unit, _, var = r.partition(".")
-            u = self.units[unit]
-            if var in u.outputs:
-                out.append((u.reader([var]), 1))
-            elif isinstance(u, FmuUnit):  # an input: FMUs answer getReal on inputs
-                out.append((u.reader([var]), 1))
+            per_unit.setdefault(unit, []).append((col, var))
+        out = []
+        for unit, items in per_unit.items():
+            u, cols, names = self.units[unit], [c for c, _ in items], [v for _, v in items]
+            if isinstance(u, FmuUnit):  # FMUs answer getReal on inputs as on outputs
+                out.append((u.reader(names), cols))
             else:
-                i = u.inputs.index(var)
-                out.append((lambda u=u, i=i: u.u[[i]], 1))
+                idx = [(n in u.outputs, (u.outputs if n in u.outputs else u.inputs).index(n))
+                       for n in names]
+                out.append((lambda u=u, idx=idx: np.array(
+                    [u._y()[i] if is_out else u.u[i] for is_out, i in idx]), cols))
         return out
 
 

@@ -20,6 +20,8 @@ from shippendulum.recording import RecordingError, read_recording
 from shippendulum.sea import SEA_STATES, irregular_sea
 from shippendulum.variables import SHIP_MOTION_VARIABLES
 
+BLOCK = 512  #: communication points evaluated at once
+
 
 class ShipMotion(ContractSlave):
     """Ship-motion source: irregular sea (JONSWAP, seeded) or a recorded CSV file."""
@@ -42,8 +44,9 @@ class ShipMotion(ContractSlave):
         self.source = None
         self.time = 0.0
         self.refused: str | None = None
-        self._cache_time = None
-        self._cache = np.full(12, np.nan)
+        self.step_size = 0.01  # last communication step: the spacing of the block cache
+        self._block_t0, self._block = None, np.empty((0, 12))
+        self._row_time, self._row = None, np.full(12, np.nan)
 
     def setup_experiment(self, start_time, stop_time, tolerance):
         self.time = float(start_time or 0.0)
@@ -76,13 +79,14 @@ class ShipMotion(ContractSlave):
             self.source = None
             self.refused = str(exc)  # never raise here: libcosim aborts its host
             self.log_error(self.refused)
-        self._cache_time = None
+        self._block_t0 = self._row_time = None
 
     def do_step(self, current_time, step_size):
         if self.source is None:
             self.log_error(self.refused or "do_step called before initialization")
             return False
         self.time = current_time + step_size
+        self.step_size = step_size
         return True
 
     def _signals(self) -> np.ndarray:
@@ -93,10 +97,23 @@ class ShipMotion(ContractSlave):
                 return np.full(12, np.nan)
             if self.source is None:
                 return np.full(12, np.nan)
-        if self._cache_time != self.time:
-            self._cache = self.source.signals(np.array([self.time]))[0]
-            self._cache_time = self.time
-        return self._cache
+        if self._row_time == self.time:
+            return self._row
+        self._row_time = self.time
+        self._row = self._block_row()
+        return self._row
+
+    def _block_row(self) -> np.ndarray:
+        # the signals are evaluated a block of BLOCK communication points at a time
+        # (vectorized), on the grid of the last step size; any other time starts a new block
+        if self._block_t0 is not None:
+            k = (self.time - self._block_t0) / self.step_size
+            i = int(round(k))
+            if 0 <= i < len(self._block) and abs(k - i) < 1e-6:
+                return self._block[i]
+        self._block_t0 = self.time
+        self._block = self.source.signals(self.time + self.step_size * np.arange(BLOCK))
+        return self._block[0]
 
     def output_getter(self, var):
         k = var.index[0]
