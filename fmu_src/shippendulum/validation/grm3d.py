@@ -59,6 +59,8 @@ which is what :func:`deck_loads` evaluates (``g_vec = R_NS^T (0, 0, -g)`` in S).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 STANDARD_GRAVITY = 9.80665
@@ -80,6 +82,13 @@ def bryant_matrix(angles: np.ndarray) -> np.ndarray:
         components: ``v_parent = R @ v_child``.
     """
     a = np.asarray(angles, dtype=float)
+    if a.shape == (3,):  # one angle set: the same product, without the broadcasting overhead
+        cx, cy, cz = math.cos(a[0]), math.cos(a[1]), math.cos(a[2])
+        sx, sy, sz = math.sin(a[0]), math.sin(a[1]), math.sin(a[2])
+        rx = np.array([[1.0, 0.0, 0.0], [0.0, cx, -sx], [0.0, sx, cx]])
+        ry = np.array([[cy, 0.0, sy], [0.0, 1.0, 0.0], [-sy, 0.0, cy]])
+        rz = np.array([[cz, -sz, 0.0], [sz, cz, 0.0], [0.0, 0.0, 1.0]])
+        return rx @ ry @ rz
     cx, cy, cz = np.cos(a[..., 0]), np.cos(a[..., 1]), np.cos(a[..., 2])
     sx, sy, sz = np.sin(a[..., 0]), np.sin(a[..., 1]), np.sin(a[..., 2])
     one, zero = np.ones_like(cx), np.zeros_like(cx)

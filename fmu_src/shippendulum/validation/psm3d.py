@@ -134,6 +134,12 @@ class _Body:
         self.g = float(g)
 
 
+def _cross(a, b):
+    """a x b for 3-vectors (np.cross's generality costs more than the product)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
 def _dynamics(state, ship, tau, body):
     """Instantaneous accelerations and loads.
 
@@ -148,9 +154,9 @@ def _dynamics(state, ship, tau, body):
     g_s = -body.g * r_ns[2, :]  # R_NS^T (0, 0, -g)
     ws_b = rt @ ship[3:6]
     w = ws_b + u
-    rhs = tau + body.m * np.cross(body.c, rt @ (g_s - ship[9:12])) - np.cross(w, body.j @ w)
+    rhs = tau + body.m * _cross(body.c, rt @ (g_s - ship[9:12])) - _cross(w, body.j @ w)
     alpha = body.j_inv @ rhs
-    udot = alpha - rt @ ship[6:9] - np.cross(ws_b, u)
+    udot = alpha - rt @ ship[6:9] - _cross(ws_b, u)
     adot = rate_matrix(a) @ u
     return adot, udot, alpha, w, r_sb, g_s
 
@@ -193,7 +199,7 @@ def instantaneous_loads(state, ship, tau, body):
     tau = np.asarray(tau, dtype=float)
     _, udot, alpha, w, r_sb, g_s = _dynamics(state, ship, tau, body)
     c = body.c
-    a_g_b = r_sb.T @ (ship[9:12] - g_s) + np.cross(alpha, c) + np.cross(w, np.cross(w, c))
+    a_g_b = r_sb.T @ (ship[9:12] - g_s) + _cross(alpha, c) + _cross(w, _cross(w, c))
     force = r_sb @ (body.m * a_g_b)
     moment = r_sb @ tau
     return force, moment, r_sb @ c, udot
