@@ -262,12 +262,19 @@ def plot_results(results, out: Path) -> list[Path]:
     angles = [c for c in results.columns if ".theta_" in c and c.count(".") == 2]
     loads = [c for c in results.columns if ".deck." in c]
     if angles:
-        fig, ax = plt.subplots(figsize=(10, 5))
-        for c in angles:
-            ax.plot(results.time, np.degrees(results[c]), lw=0.8, label=c.split(".", 1)[1])
-        ax.set_xlabel("time (s)")
-        ax.set_ylabel("joint angle (deg)")
-        ax.legend(fontsize=7, ncol=4, loc="upper right")
+        units = sorted({c.split(".")[0] + "." + c.split(".")[1] for c in angles},
+                       key=lambda j: angles.index(next(c for c in angles if c.startswith(j))))
+        fig, axes = plt.subplots(len(units), 1, figsize=(10, 1.8 + 1.6 * len(units)),
+                                 sharex=True, squeeze=False)
+        for ax, joint in zip(axes[:, 0], units):
+            for c in angles:
+                if c.startswith(joint + "."):
+                    ax.plot(results.time, np.degrees(results[c]), lw=0.8,
+                            label=c.rsplit("_", 1)[1])
+            ax.set_ylabel(f"{joint.split('.', 1)[1]} (deg)", fontsize=8)
+            ax.legend(fontsize=7, ncol=3, loc="upper right")
+        axes[-1, 0].set_xlabel("time (s)")
+        fig.suptitle("joint Bryant angles")
         fig.tight_layout()
         fig.savefig(out / "angles.png", dpi=100)
         plt.close(fig)

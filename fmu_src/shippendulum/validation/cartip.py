@@ -73,9 +73,9 @@ matrix ``Mphi(phi) = A o cos(D) + B o sin(D) + diag(J)`` (``o``: elementwise pro
 Lagrange equations in ``phi`` (the ``Xd^2`` term is irrelevant, the ``Xd phid`` cross term
 yields the cart forcing) are::
 
-    Mphi phidd + h(phi, phid) + gr(phi) + a e(phi) = Qphi
+    Mphi phidd + cf(phi, phid) + gr(phi) + a e(phi) = Qphi
 
-    h_i  = -sum_k ( A_ik sin(D_ik) - B_ik cos(D_ik) ) phid_k^2     (centrifugal)
+    cf_i = -sum_k ( A_ik sin(D_ik) - B_ik cos(D_ik) ) phid_k^2     (centrifugal)
     gr_i = dV/dphi_i = -g ( Pz_i sin(phi_i) + Px_i cos(phi_i) )     (gravity)
     e_i  = Pz_i cos(phi_i) - Px_i sin(phi_i)                        (cart inertia)
 
@@ -83,7 +83,7 @@ yields the cart forcing) are::
 generalized force satisfies ``L^T Qphi = tau``.  Mapping to relative angles (``phi = L q``,
 premultiplying by ``L^T``) gives the nonlinear model integrated by ``simulate_nonlinear``::
 
-    L^T Mphi L qdd + L^T (h + gr + a e) = tau
+    L^T Mphi L qdd + L^T (cf + gr + a e) = tau
 
 Linearization about ``q = 0`` (``a`` treated as first order, products ``a q`` dropped)::
 
@@ -105,8 +105,22 @@ The linearization is verified against finite differences of the nonlinear equati
 
 Without x offsets the system is symmetric under ``(q, a) -> (-q, -a)``, all nonlinearities are
 cubic and the linear/nonlinear discrepancy grows with the square of the excitation amplitude.
+
+Verification (default body, ``stable_pd_gains``, h = 0.01 s)
+------------------------------------------------------------
+* ``planar_matrices`` vs ``linearize_numerically``: relative difference <= 2e-13 (5e-11 with x
+  offsets, where ``f0`` agrees to 1e-16).
+* ``cartip_linear`` (matrix exponential) vs DOP853 (rtol 1e-12) on the same held linear ODE:
+  max difference 5e-15 rad.
+* Nonlinear energy: zero control, hanging chain (``q_0 = pi`` + 0.05-0.1 rad, rates to
+  0.5 rad/s), 5 s: ``|E - E0| / |E0| = 3e-15`` (4e-12 of the excitation energy); large chaotic
+  motion under constant ``a = 2`` m/s^2 with ``E + a sum m_n x_n``: drift 1.4e-11 of max KE.
+* Linear vs nonlinear, ``a = A sin(2 pi t / 10 s)``, 60 s, joint-angle NRMSE (%) for
+  ankle/knee/waist/neck: A = 0.05: 7.2e-4 / 8.4e-4 / 9.9e-4 / 1.4e-3; A = 0.2: 1.16e-2 /
+  1.34e-2 / 1.58e-2 / 2.29e-2 (x16.0); A = 1: 0.285 / 0.331 / 0.391 / 0.568 (x24.7).
 """
 
+# ruff: noqa: E741  (`l` = link lengths, part of the public API)
 from __future__ import annotations
 
 import numpy as np
@@ -500,7 +514,7 @@ def simulate_nonlinear(
 ):
     """Full nonlinear planar chain on the cart with zero-order-hold PD control.
 
-    Integrates ``L^T Mphi(phi) L qdd + L^T (h + gr + a e) = tau`` (module docstring) with
+    Integrates ``L^T Mphi(phi) L qdd + L^T (cf + gr + a e) = tau`` (module docstring) with
     ``tau_k = -kp q(t_k) - kd qd(t_k)`` and ``a_k = a[k]`` held over ``[t_k, t_k + h)``; each
     hold interval is a separate ``solve_ivp`` DOP853 integration.
 
@@ -562,36 +576,83 @@ def simulate_nonlinear(
 # ---------------------------------------------------------------------------------------------
 # Default gains
 # ---------------------------------------------------------------------------------------------
-def stable_pd_gains(m, c, l, J, g=G_STANDARD, kp_factor=2.0, zeta=1.0, h=0.01):
-    """Default per-joint PD gains keeping the planar chain upright and well damped.
+def closed_loop_modes(Acl, h):
+    """Continuous-equivalent modes of a discrete closed-loop matrix.
+
+    Parameters
+    ----------
+    Acl : ndarray, shape (2n, 2n)
+        Discrete closed-loop matrix (e.g. from :func:`closed_loop_matrix`).
+    h : float
+        Hold interval (s).
+
+    Returns
+    -------
+    freq : ndarray
+        Natural frequencies ``|s| / (2 pi)`` (Hz) of ``s = log(z) / h``, one per eigenvalue,
+        ascending.
+    zeta : ndarray
+        Damping ratios ``-Re(s) / |s|`` (dimensionless), same order.
+    """
+    z = np.linalg.eigvals(Acl).astype(complex)
+    s = np.log(z) / h
+    order = np.argsort(np.abs(s))
+    s = s[order]
+    return np.abs(s) / (2.0 * np.pi), -s.real / np.abs(s)
+
+
+#: Default per-joint stiffness multiples of the gravity stiffness (ankle, knee, waist, neck).
+KP_FACTORS = (2.5, 8.0, 8.0, 6.0)
+#: Default per-joint held-derivative numbers ``kd_j h / Ieff_j`` (ankle, knee, waist, neck).
+KD_HOLD_NUMBERS = (1.0, 0.2, 0.2, 0.5)
+
+
+def stable_pd_gains(
+    m, c, l, J, g=G_STANDARD, h=0.01, kp_factors=KP_FACTORS, kd_hold_numbers=KD_HOLD_NUMBERS
+):
+    """Default per-joint PD gains keeping the planar chain upright and damped with a held PD.
 
     Sizing rule, per joint ``j`` (``M``, ``K`` from :func:`planar_matrices`):
 
-    * ``kp_j = kp_factor * (-K_jj)``: a multiple of the gravity stiffness of everything above
-      joint ``j`` (``sum_{i>=j} m_i g`` times the height of the CoM of link ``i`` above joint
-      ``j``).  The net static stiffness ``K + diag(kp)`` is then positive definite.
-    * ``kd_j = 2 zeta sqrt((kp_j + K_jj) Ieff_j)`` with ``Ieff_j = 1 / (M^-1)_jj``, the inertia
-      felt at joint ``j`` with all other joints free (the smallest one, so the held derivative
-      action ``kd_j h / Ieff_j`` stays far below the explicit-feedback limit 2; for the light
-      head it is ~0.04 kg m^2 and kd_3 comes out small).
+    * ``kp_j = f_j * kgrav_j`` with ``kgrav_j = -K_jj`` the gravity stiffness of everything
+      above joint ``j`` (``sum_{i>=j} m_i g`` times the height of the CoM of link ``i`` above
+      joint ``j``) and ``f = kp_factors = (2.5, 8, 8, 6)``.  A uniform factor of 1.5-2 is *not*
+      enough for the coupled chain: ``K + diag(f kgrav)`` is positive definite only for a
+      uniform ``f > 2.27`` (default body), and near that bound a soft zig-zag mode gives tens of
+      degrees of sway per m/s^2 of surge.  Stiff knee/waist/neck and an ankle at 2.5x make the
+      chain behave mostly like an ankle pendulum.
+    * ``kd_j = beta_j * Ieff_j / h`` with ``Ieff_j = 1 / (M^-1)_jj`` the inertia felt at joint
+      ``j`` with all other joints free and ``beta = kd_hold_numbers = (1.0, 0.2, 0.2, 0.5)``.
+      ``beta_j = kd_j h / Ieff_j`` is the held-derivative number of joint ``j``: a pure damper
+      with a hold is unstable for ``beta >= 2``; the values were chosen by a grid search over
+      the closed-loop eigenvalues of the default body with ``h = 0.01`` s (the ankle damping is
+      the one that damps the slow sway mode; knee/waist damping mostly destabilizes the fast
+      modes through the hold).  The light head gets ``kd_3 ~ 3.5`` N m s/rad
+      (``kd_3 h / J_3 ~ 1.1``, ``kd_3 h / Ieff_3 = 0.5``).
 
-    For the default body (:data:`DEFAULT_BODY`), ``h = 0.01`` s and the defaults
-    ``kp_factor = 2``, ``zeta = 1`` this gives ``kp ~ [1421, 1231, 775, 12.5]`` N m/rad,
-    ``kd ~ [253, 178, 59.1, 1.4]`` N m s/rad, ``kd_j h / Ieff_j <= 0.53``, and a discrete
-    closed-loop spectral radius ~0.987 (slowest mode decays with ~1.3 1/s, time constant
-    ~0.77 s); the loop stays stable (radius < 1) when both gain vectors are scaled by any factor
-    in ~[0.6, 2.5].  The function raises if the designed loop has spectral radius >= 0.999.
+    Results for :data:`DEFAULT_BODY`, ``h = 0.01`` s: ``kp ~ [1729, 3100, 1179, 37.3]`` N m/rad,
+    ``kd ~ [155, 6.05, 8.66, 3.46]`` N m s/rad; discrete closed-loop spectral radius 0.99465
+    (slowest mode decays at 0.536 1/s, time constant 1.87 s), smallest modal damping ratio
+    0.187 (continuous equivalent of the discrete eigenvalues; the other modes are better
+    damped; modes at 0.46, 2.15, 3.74, 7.40 and 25.0 Hz); the held loop stays stable (spectral
+    radius < 1) for a uniform scaling of both gain vectors by any factor in [0.53, 1.53] (gain
+    margin +3.7 dB / -5.5 dB).  The derivative gains are tied to the hold: the same gains are
+    stable with ``h = 0.005`` s (radius 0.9972) but unstable with ``h = 0.02`` s.  Recompute them
+    for the actual hold ``h <= 0.01`` s (h = 0.005: radius 0.9939, min damping ratio 0.41); at
+    ``h = 0.02`` s the stiff-knee mode (~25 Hz) reaches the Nyquist frequency and the rule
+    raises.  Sway of the linear closed loop (any joint) <= 5.75 deg per m/s^2 of
+    sinusoidal surge at periods 5-15 s (ankle 4.9-5.7 deg, head 2.9-3.6 deg).
 
     Parameters
     ----------
     m, c, l, J, g
         Body parameters as in :func:`planar_matrices` (kg, m, m, kg m^2, m/s^2).
-    kp_factor : float, optional
-        Multiple of the gravity stiffness used for ``kp`` (1.5-2 recommended).
-    zeta : float, optional
-        Nominal per-joint damping ratio.
     h : float, optional
-        Hold interval (s) used for the stability check.
+        Hold interval (s) the derivative gains are sized for.
+    kp_factors : sequence of float, optional
+        Per-joint multiples of the gravity stiffness for ``kp``.
+    kd_hold_numbers : sequence of float, optional
+        Per-joint ``kd_j h / Ieff_j``.
 
     Returns
     -------
@@ -599,14 +660,21 @@ def stable_pd_gains(m, c, l, J, g=G_STANDARD, kp_factor=2.0, zeta=1.0, h=0.01):
         Proportional gains (N m/rad).
     kd : ndarray, shape (n,)
         Derivative gains (N m s/rad).
+
+    Raises
+    ------
+    ValueError
+        If ``K + diag(kp)`` is not positive definite or the discrete closed loop (linear model,
+        hold ``h``) has a spectral radius >= 0.999.
     """
     M, K, b = planar_matrices(m, c, l, J, g)
+    n = M.shape[0]
     kgrav = -np.diag(K)
-    kp = kp_factor * kgrav
+    kp = _as_vec(kp_factors, n, "kp_factors") * kgrav
     Ieff = 1.0 / np.diag(np.linalg.inv(M))
-    kd = 2.0 * zeta * np.sqrt((kp - kgrav) * Ieff)
+    kd = _as_vec(kd_hold_numbers, n, "kd_hold_numbers") * Ieff / h
     if np.min(np.linalg.eigvalsh(K + np.diag(kp))) <= 0.0:
-        raise ValueError("kp_factor too small: K + diag(kp) is not positive definite")
+        raise ValueError("kp too small: K + diag(kp) is not positive definite")
     rho = spectral_radius(closed_loop_matrix(M, K, b, kp, kd, h))
     if not rho < 0.999:
         raise ValueError(f"designed closed loop not stable with margin (radius {rho:.6f})")
