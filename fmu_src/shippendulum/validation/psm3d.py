@@ -136,8 +136,9 @@ class _Body:
 
 def _cross(a, b):
     """a x b for 3-vectors (np.cross's generality costs more than the product)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
 
 
 def _dynamics(state, ship, tau, body):
