@@ -65,6 +65,11 @@ class ContractSlave(Fmi2Slave):
             self.register_variable(cls[var.type](var.name, **kw), nested=False)
         # flat tables for the fast get_real / set_real below
         self._real_getters = {vr: v.getter for vr, v in self.vars.items() if isinstance(v, Real)}
+        self._output_pos = {}
+        for vr, var in enumerate(self.variable_table):
+            pos = self.output_position(var) if var.kind == "output" else None
+            if pos is not None:
+                self._output_pos[vr] = pos
         self._real_setters = {vr: v.setter for vr, v in self.vars.items()
                               if isinstance(v, Real) and v.setter is not None}
 
@@ -111,8 +116,21 @@ class ContractSlave(Fmi2Slave):
     # look the accessor up in a table built once (an unknown or non-Real reference
     # still raises, which pythonfmu reports as an error status).
     def get_real(self, vrs):
+        pos = self._output_pos
+        if pos and all(vr in pos for vr in vrs):  # outputs only: one vectorized lookup
+            idx = [pos[vr] for vr in vrs]
+            return self.output_vector(max(idx) + 1)[idx].tolist()
         getters = self._real_getters
         return [getters[vr]() for vr in vrs]
+
+    def output_position(self, var: Variable) -> int | None:
+        """Where output ``var`` sits in :meth:`output_vector` (None: not vectorized)."""
+        return None
+
+    def output_vector(self, length: int) -> np.ndarray:
+        """The outputs laid out as :meth:`output_position` says, at least ``length`` of them
+        (a slave may skip computing what lies beyond)."""
+        raise NotImplementedError
 
     def set_real(self, vrs, values):
         setters = self._real_setters

@@ -79,6 +79,12 @@ class JointControllerSlave(ContractSlave):
         self.inputs_changed = True
         return True
 
+    def output_position(self, var):
+        return 3 * var.index[0] + var.index[1]
+
+    def output_vector(self, length):
+        return self._torque()
+
     def output_getter(self, var):
         k = 3 * var.index[0] + var.index[1]
         return lambda: float(self._torque()[k])

@@ -115,6 +115,12 @@ class ShipMotion(ContractSlave):
         self._block = self.source.signals(self.time + self.step_size * np.arange(BLOCK))
         return self._block[0]
 
+    def output_position(self, var):
+        return var.index[0]
+
+    def output_vector(self, length):
+        return self._signals()
+
     def output_getter(self, var):
         k = var.index[0]
         return lambda: float(self._signals()[k])

@@ -137,6 +137,18 @@ class ShipPendulum(ContractSlave):
                 self.out = np.full(45, np.nan)
         return self.out
 
+    # vectorized outputs: [theta (12), omega (12), the 45 accelerations and loads]
+    def output_position(self, var):
+        j = 3 * var.index[0] + var.index[1] if len(var.index) == 2 else var.index[0]
+        if var.group in ("theta", "omega"):
+            return j + (12 if var.group == "omega" else 0)
+        return 24 + OUT_SLICES[var.group].start + j
+
+    def output_vector(self, length):
+        if length <= 24:  # angles and rates only: no need to evaluate the dynamics
+            return self._state()
+        return np.concatenate([self._state(), self._outputs()])
+
     def output_getter(self, var):
         j = 3 * var.index[0] + var.index[1] if len(var.index) == 2 else var.index[0]
         if var.group == "theta":
