@@ -20,6 +20,7 @@ def main(argv: list[str] | None = None) -> int:
     p_val.add_argument("--quick", action="store_true", help="short records (minutes, not hours)")
     p_val.add_argument("--only", default=None, help="run only cases whose name contains this")
     p_val.add_argument("--fmu-dir", default="build", help="where the FMU is built")
+    p_val.add_argument("--jobs", type=int, default=2, help="cases run at once (default 2)")
     p_run = sub.add_parser("run", help="run a co-simulation scenario (TOML), write CSV and plots")
     p_run.add_argument("scenario", help="scenario file, e.g. scenarios/default.toml")
     p_run.add_argument("--out", default=None, help="results folder (default out/<name>)")
@@ -43,7 +44,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "validate":
         from .validate import run_validation
 
-        run_validation(args.out, quick=args.quick, fmu_dir=args.fmu_dir, only=args.only)
+        run_validation(args.out, quick=args.quick, fmu_dir=args.fmu_dir, only=args.only,
+                       jobs=args.jobs)
         return 0
     if args.command == "run":
         from .master import ScenarioError, UnitError

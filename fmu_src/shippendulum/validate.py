@@ -42,9 +42,14 @@ FMU_RTOL = 1e-10  #: ShipPendulum's relative tolerance in the validation
 REF_RTOL = 1e-11  #: the comparison models' relative tolerance
 #: a standing posture with bent knees and waist, locked in GRM3D and PSM3D (rad)
 POSTURE = np.radians([[0.0, 0.0, 0.0], [0.0, -6.0, 0.0], [0.0, 4.0, 0.0], [0.0, 2.0, 0.0]])
-#: PSM3D ankle gains (roll, pitch; yaw uncontrolled as in the paper), N m/rad, N m s/rad
-PSM3D_KP = np.array([1000.0, 1000.0, 0.0])
-PSM3D_KD = np.array([300.0, 300.0, 0.0])
+#: PSM3D ankle gains, N m/rad and N m s/rad.  The paper controls roll and pitch; here a
+#: weak yaw PD is added: with the yaw free and the bent posture the body spins about the
+#: ankle and falls within seconds (both models agree on that fall, which validates
+#: nothing about standing).
+PSM3D_KP = np.array([1000.0, 1000.0, 50.0])
+PSM3D_KD = np.array([300.0, 300.0, 15.0])
+#: a compared record whose ankle tilt exceeds this (deg) is a fallen body: flagged
+FALLEN_DEG = 45.0
 SEA_STATE = 5
 SEEDS = {"sea6a": 1, "sea6b": 2, "sea40": 3}
 CARTIP_AMPLITUDES = (0.05, 0.2, 0.5, 1.0)  #: surge acceleration amplitudes, m/s^2
@@ -76,6 +81,12 @@ class CaseResult:
 
     def __post_init__(self):
         self.nrmse = np.atleast_1d(nrmse(self.reference, self.ours))
+
+    @property
+    def max_tilt_deg(self) -> float | None:
+        """Largest joint angle among the compared channels (deg), None if none compared."""
+        cols = [i for i, c in enumerate(self.channels) if ".theta_" in c]
+        return float(np.degrees(np.abs(self.ours[:, cols]).max())) if cols else None
 
 
 # --- inputs ---------------------------------------------------------------------------------
@@ -219,9 +230,20 @@ def plan(quick: bool) -> list[tuple[str, Callable]]:
     return cases
 
 
+def _run_case(label: str, quick: bool, fmu: str) -> CaseResult:
+    """Run one case of :func:`plan` by label (in a worker process)."""
+    run = dict(plan(quick))[label]
+
+    def progress(i, total):
+        if total >= 20_000 and i and i % (total // 10) == 0:
+            print(f"      {label}: {100 * i / total:3.0f} % of the FMU run", flush=True)
+
+    return run(Path(fmu), BodyParameters.default(), progress)
+
+
 def run_validation(out: str | Path = "out/validation", quick: bool = False,
                    fmu_dir: str | Path = "build", plots: bool = True,
-                   only: str | None = None) -> list[CaseResult]:
+                   only: str | None = None, jobs: int = 2) -> list[CaseResult]:
     """Run every case, write the report; return the results.
 
     Parameters
@@ -231,34 +253,49 @@ def run_validation(out: str | Path = "out/validation", quick: bool = False,
     fmu_dir : where ShipPendulum.fmu is built
     plots : write a PNG per case
     only : run only cases whose label contains this text
+    jobs : cases run at once in worker processes (1: in this process)
     """
+    from concurrent.futures import ProcessPoolExecutor
+
     from .build import build_fmu
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    fmu = build_fmu("ShipPendulum", fmu_dir)
-    body = BodyParameters.default()
-    results = []
-    cases = [c for c in plan(quick) if only is None or only in c[0]]
-    for k, (label, run) in enumerate(cases, 1):
-        t0 = time.perf_counter()
-        print(f"[{k}/{len(cases)}] {label} ...", flush=True)
+    fmu = str(build_fmu("ShipPendulum", fmu_dir))
+    labels = [label for label, _ in plan(quick) if only is None or only in label]
+    print(f"{len(labels)} cases, {jobs} at a time; the 40-minute one takes the longest",
+          flush=True)
+    t_start = time.perf_counter()
+    results: dict[str, CaseResult] = {}
 
-        def progress(i, total, label=label):
-            if total >= 20_000 and i % (total // 10) == 0 and i:
-                print(f"      {label}: {100 * i / total:3.0f} %", flush=True)
-
-        res = run(fmu, body, progress)
-        results.append(res)
-        print(f"      done in {time.perf_counter() - t0:.1f} s; max NRMSE "
-              f"{res.nrmse.max():.2e} %", flush=True)
+    def finish(label: str, res: CaseResult) -> None:
+        results[label] = res
+        tilt = res.max_tilt_deg
+        print(f"[{len(results)}/{len(labels)}] {label}: max NRMSE {res.nrmse.max():.2e} %"
+              + ("" if tilt is None else f", largest joint angle {tilt:.1f} deg")
+              + f" ({time.perf_counter() - t_start:.0f} s)", flush=True)
         _write_csv(res, out / f"{res.name}.csv")
         if plots:
             _plot(res, out / f"{res.name}.png")
-    (out / "report.md").write_text(render_report(results, quick))
+
+    if jobs <= 1 or len(labels) == 1:
+        for label in labels:
+            finish(label, _run_case(label, quick, fmu))
+    else:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            futures = {label: pool.submit(_run_case, label, quick, fmu) for label in labels}
+            pending = dict(futures)
+            while pending:
+                for label, fut in list(pending.items()):
+                    if fut.done():
+                        finish(label, fut.result())
+                        del pending[label]
+                time.sleep(0.2)
+    ordered = [results[label] for label in labels]
+    (out / "report.md").write_text(render_report(ordered, quick))
     (out / "settings.json").write_text(json.dumps(settings(quick), indent=2))
     print(f"wrote {out / 'report.md'}, settings.json, a CSV and a plot per case")
-    return results
+    return ordered
 
 
 def settings(quick: bool) -> dict:
@@ -271,6 +308,7 @@ def settings(quick: bool) -> dict:
         "posture_locked_joints_deg": np.degrees(POSTURE).tolist(),
         "psm3d_ankle_kp_Nm_per_rad": PSM3D_KP.tolist(),
         "psm3d_ankle_kd_Nms_per_rad": PSM3D_KD.tolist(),
+        "cartip_and_4bar_joint_gains": "control.default_pd_gains() (y column for CARTIP)",
         "irregular_sea": {"sea_state": SEA_STATE, "spectrum": "JONSWAP gamma 3.3",
                           "heading_deg": 135.0, "speed_m_s": 5.0, "seeds": SEEDS,
                           "deck_offset_m": [0.0, 0.0, 8.0],
@@ -289,7 +327,11 @@ def render_report(results: list[CaseResult], quick: bool) -> str:
              "the paper, in percent of the comparison model's range. Settings: settings.json.",
              ""]
     for r in results:
-        lines += [f"## {r.title}", "", f"ShipPendulum.fmu vs {r.reference_name}.", "",
+        tilt = r.max_tilt_deg
+        state = "" if tilt is None else (
+            f" Largest joint angle {tilt:.1f} deg" + (" — FALLEN: not a standing comparison."
+                                                      if tilt > FALLEN_DEG else "."))
+        lines += [f"## {r.title}", "", f"ShipPendulum.fmu vs {r.reference_name}.{state}", "",
                   "| channel | NRMSE (%) | paper (%) |", "|---|---|---|"]
         for c, e in zip(r.channels, r.nrmse):
             paper = r.paper.get(c, "") if isinstance(r.paper, dict) else r.paper
@@ -349,8 +391,9 @@ def main(argv: list[str] | None = None) -> int:  # pragma: no cover - thin CLI
     p.add_argument("--out", default="out/validation")
     p.add_argument("--quick", action="store_true")
     p.add_argument("--only", default=None)
+    p.add_argument("--jobs", type=int, default=2)
     a = p.parse_args(argv)
-    run_validation(a.out, a.quick, only=a.only)
+    run_validation(a.out, a.quick, only=a.only, jobs=a.jobs)
     return 0
 
 
