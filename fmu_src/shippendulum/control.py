@@ -20,7 +20,7 @@ import numpy as np
 from .body import BodyParameters
 from .dynamics import ShipMotion
 from .model import ShipPendulum
-from .variables import JOINTS, SHIP_SIGNALS, STATE_ORDER, signal_name
+from .variables import JOINTS, STATE_ORDER, signal_name
 
 
 class JointFeedback:
@@ -223,7 +223,8 @@ def lqr_gains(model: ShipPendulum | None = None, step: float = 0.01, q_angle: fl
     return K, sys
 
 
-__all__ = ["JointFeedback", "default_pd_gains", "linearize", "lqr_gains", "SHIP_SIGNALS"]
+__all__ = ["JointFeedback", "default_pd_gains", "linearize", "lqr_gains",
+           "state_feedback_system"]
 
 
 def state_feedback_system(K: np.ndarray, x_ref=None, name: str = "lqr"):
