@@ -1,0 +1,87 @@
+"""Where a co-simulation step's time goes: per unit and FMI call, and pythonfmu's call cost.
+
+Run from the checkout root: ``.venv/bin/python bench/cosim_profile.py [seconds]``
+(default 300 s of sea state 5: ShipMotion + ShipPendulum 4BAR + PDController).
+"""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+import time
+from collections import defaultdict
+
+from fmpy import extract, read_model_description
+
+from shippendulum.build import build_all
+from shippendulum.master import FmuUnit, Master, connect_by_name
+from shippendulum.ports import RealPort, instantiate_logged
+from shippendulum.scenario import _default_pd_parameters
+from shippendulum.variables import JOINTS, SHIP_SIGNALS
+
+
+def timed(totals, key, fn):
+    def wrapper(*args):
+        t0 = time.perf_counter()
+        out = fn(*args)
+        totals[key] += time.perf_counter() - t0
+        return out
+
+    return wrapper
+
+
+def breakdown(fmu_dir: str, seconds: float) -> None:
+    totals = defaultdict(float)
+    sea = FmuUnit("sea", f"{fmu_dir}/ShipMotion.fmu", {"sea_state": 5, "seed": 1})
+    body = FmuUnit("body", f"{fmu_dir}/ShipPendulum.fmu")
+    pd = FmuUnit("pd", f"{fmu_dir}/PDController.fmu", _default_pd_parameters())
+    def instrument(u):
+        u.step = timed(totals, f"{u.name}.doStep", u.step)
+        reader, writer = u.reader, u.writer
+        u.reader = lambda names: timed(totals, f"{u.name}.getReal", reader(names))
+        u.writer = lambda names: timed(totals, f"{u.name}.setReal", writer(names))
+
+    for u in (sea, body, pd):
+        instrument(u)
+    links = connect_by_name(sea, body) + connect_by_name(body, pd) + connect_by_name(pd, body)
+    record = [f"body.{j}.theta_{a}" for j in JOINTS for a in "xyz"] + ["body.deck.F_z"]
+    master = Master([sea, body, pd], links, 0.01, record)
+    n = int(round(seconds / 0.01))
+    t0 = time.perf_counter()
+    master.run(seconds)
+    total = time.perf_counter() - t0
+    print(f"co-simulation: {total / n * 1e6:.1f} us per 10 ms step ({seconds:g} s simulated)")
+    for key, value in sorted(totals.items(), key=lambda kv: -kv[1]):
+        print(f"  {key:16s} {value / n * 1e6:6.1f} us/step")
+    print(f"  master loop      {(total - sum(totals.values())) / n * 1e6:6.1f} us/step")
+
+
+def call_cost(fmu_dir: str) -> None:
+    path = f"{fmu_dir}/ShipMotion.fmu"
+    md = read_model_description(path)
+    slave, _cb = instantiate_logged(md, extract(path), "cost", lambda status, text: None)
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    slave.exitInitializationMode()
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    for names in (["ship.phi"], [f"ship.{s}" for s in SHIP_SIGNALS]):
+        port = RealPort(slave, [vr[n] for n in names])
+        port.get()
+        n, t0 = 20_000, time.perf_counter()
+        for _ in range(n):
+            port.get()
+        print(f"pythonfmu fmi2GetReal of {len(names):2d} output(s): "
+              f"{(time.perf_counter() - t0) / n * 1e6:.2f} us")
+    n, t0 = 20_000, time.perf_counter()
+    for i in range(n):
+        slave.doStep(currentCommunicationPoint=i * 0.01, communicationStepSize=0.01)
+    print(f"a trivial doStep (ShipMotion): {(time.perf_counter() - t0) / n * 1e6:.2f} us")
+    slave.terminate()
+    slave.freeInstance()
+
+
+if __name__ == "__main__":
+    with tempfile.TemporaryDirectory() as tmp:
+        build_all(tmp)
+        breakdown(tmp, float(sys.argv[1]) if len(sys.argv) > 1 else 300.0)
+        call_cost(tmp)
