@@ -263,8 +263,8 @@ def run_validation(out: str | Path = "out/validation", quick: bool = False,
     out.mkdir(parents=True, exist_ok=True)
     fmu = str(build_fmu("ShipPendulum", fmu_dir))
     labels = [label for label, _ in plan(quick) if only is None or only in label]
-    print(f"{len(labels)} cases, {jobs} at a time; the 40-minute one takes the longest",
-          flush=True)
+    long_one = "; the 40-minute case takes a few minutes" if any("40" in x for x in labels) else ""
+    print(f"{len(labels)} cases, {jobs} at a time{long_one}", flush=True)
     t_start = time.perf_counter()
     results: dict[str, CaseResult] = {}
 
