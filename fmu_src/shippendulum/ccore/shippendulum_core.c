@@ -352,7 +352,8 @@ static int rhs(rhs_ctx *c, const double *y, double *dy)
     return SP_OK;
 }
 
-static const double DP_C[7] = {0.0, 1.0 / 5, 3.0 / 10, 4.0 / 5, 8.0 / 9, 1.0, 1.0};
+/* Dormand-Prince 5(4) tableau (the nodes c_i are not needed: the right-hand side is
+   autonomous over a step, inputs being held) */
 static const double DP_A[7][6] = {
     {0},
     {1.0 / 5},
@@ -384,7 +385,6 @@ int sp_advance(const double *params, const double *ship, const double *tau, cons
     double atol = atol_factor * rtol, t = 0.0, hh = (*h > 0.0) ? *h : 1e-3;
     long steps = 0, evals = 1;
     int st = rhs(&c, y, k[0]);
-    (void)DP_C;
     while (st == SP_OK && t < dt) {
         int truncated = hh >= dt - t;
         double hs = truncated ? dt - t : hh;
