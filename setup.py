@@ -6,6 +6,8 @@ Everything else about the package is in pyproject.toml.
 from setuptools import Extension, setup
 
 setup(
+    # keep setuptools' own build tree out of build/, which holds the built FMUs
+    options={"build": {"build_base": ".setuptools-build"}},
     ext_modules=[
         Extension(
             "shippendulum._ccore",
