@@ -77,9 +77,9 @@ class ContractSlave(Fmi2Slave):
         if var.kind == "output":
             return self.output_getter(var)
         arr, idx = self.values[var.group], var.index
-        convert = {"Real": float, "Boolean": bool, "Integer": int, "String": str}[var.type]
         if var.type == "String":  # strings live in a one-element list
             return lambda: arr[0]
+        convert = {"Real": float, "Boolean": bool, "Integer": int}[var.type]
         return lambda: convert(arr[idx])
 
     def _setter(self, var: Variable):

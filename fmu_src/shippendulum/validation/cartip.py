@@ -142,6 +142,35 @@ DEFAULT_BODY = {
 # ---------------------------------------------------------------------------------------------
 # Geometry helpers
 # ---------------------------------------------------------------------------------------------
+def _pd_start(kp, kd, q0, qd0, n):
+    """The PD gain row ``F = [kp, kd]`` (tau = -F x) and the start state ``x = [q0, qd0]``."""
+    F = np.hstack([_gain_matrix(kp, n, "kp"), _gain_matrix(kd, n, "kd")])
+    x = np.concatenate(
+        [
+            np.zeros(n) if q0 is None else _as_vec(q0, n, "q0"),
+            np.zeros(n) if qd0 is None else _as_vec(qd0, n, "qd0"),
+        ]
+    )
+    return F, x
+
+
+def _held_pd_run(F, x, N, h, advance):
+    """The zero-order-hold PD loop: at each t_k = k h record x, hold tau = -F x, advance.
+
+    ``advance(k, x, tau)`` returns the state at t_{k+1}; the last interval is not advanced.
+    """
+    n = F.shape[0]
+    X = np.empty((N, 2 * n))
+    T = np.empty((N, n))
+    for k in range(N):
+        tau = -F @ x
+        X[k] = x
+        T[k] = tau
+        if k < N - 1:
+            x = advance(k, x, tau)
+    return {"time": np.arange(N) * h, "q": X[:, :n], "qd": X[:, n:], "tau": T}
+
+
 def _as_vec(x, n, name):
     x = np.asarray(x, dtype=float)
     if x.ndim == 0:
@@ -376,21 +405,8 @@ def cartip_linear(M, K, b, kp, kd, a, h, q0=None, qd0=None, f0=None):
     a = _input_vector(a)
     N = a.size
     Phi, Gtau, Ga, Gf = discretize(M, K, b, h, f0)
-    F = np.hstack([_gain_matrix(kp, n, "kp"), _gain_matrix(kd, n, "kd")])
-    x = np.concatenate(
-        [
-            np.zeros(n) if q0 is None else _as_vec(q0, n, "q0"),
-            np.zeros(n) if qd0 is None else _as_vec(qd0, n, "qd0"),
-        ]
-    )
-    X = np.empty((N, 2 * n))
-    T = np.empty((N, n))
-    for k in range(N):
-        tau = -F @ x
-        X[k] = x
-        T[k] = tau
-        x = Phi @ x + Gtau @ tau + Ga * a[k] + Gf
-    return {"time": np.arange(N) * h, "q": X[:, :n], "qd": X[:, n:], "tau": T}
+    F, x = _pd_start(kp, kd, q0, qd0, n)
+    return _held_pd_run(F, x, N, h, lambda k, x, tau: Phi @ x + Gtau @ tau + Ga * a[k] + Gf)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -543,21 +559,9 @@ def simulate_nonlinear(
     n = ch.n
     a = _input_vector(a)
     N = a.size
-    F = np.hstack([_gain_matrix(kp, n, "kp"), _gain_matrix(kd, n, "kd")])
-    x = np.concatenate(
-        [
-            np.zeros(n) if q0 is None else _as_vec(q0, n, "q0"),
-            np.zeros(n) if qd0 is None else _as_vec(qd0, n, "qd0"),
-        ]
-    )
-    X = np.empty((N, 2 * n))
-    T = np.empty((N, n))
-    for k in range(N):
-        tau = -F @ x
-        X[k] = x
-        T[k] = tau
-        if k == N - 1:
-            break
+    F, x = _pd_start(kp, kd, q0, qd0, n)
+
+    def advance(k, x, tau):
         sol = solve_ivp(
             ch.rhs,
             (k * h, (k + 1) * h),
@@ -569,8 +573,9 @@ def simulate_nonlinear(
         )
         if not sol.success:
             raise RuntimeError(f"integration failed in hold interval {k}: {sol.message}")
-        x = sol.y[:, -1]
-    return {"time": np.arange(N) * h, "q": X[:, :n], "qd": X[:, n:], "tau": T}
+        return sol.y[:, -1]
+
+    return _held_pd_run(F, x, N, h, advance)
 
 
 # ---------------------------------------------------------------------------------------------
